@@ -1,0 +1,21 @@
+"""Scene registry.  A scene is one module that declares its keys and builds particles.
+
+Each scene module defines ``NAME``, ``DIMS`` (supported dimensions), ``PARAMS``
+(``geometry.*`` and ``initial.*`` keys as :class:`isph.config.Param`), optionally
+``DEFAULTS`` (scene defaults for core keys) and ``check(values)``, and
+``build(cfg, derived) -> Setup``.
+"""
+import importlib
+
+SCENES = {
+    "elliptical_drop": "isph.scenes.elliptical_drop",
+    "hydrostatic_tank": "isph.scenes.hydrostatic_tank",
+}
+
+
+def get_scene(name):
+    return importlib.import_module(SCENES[name])
+
+
+def register(name, module):
+    SCENES[name] = module

@@ -1,0 +1,256 @@
+"""Run files: one HDF5 file per run, plus an XDMF sidecar that ParaView opens.
+
+Layout (format ``isph-run``, version :data:`FORMAT_VERSION`)::
+
+    /                       attrs: format, format_version, isph_version, git_revision,
+                            scene, config_yaml (fully resolved), config_digest, dim,
+                            status ('running' | 'ok' | 'unstable' | 'failed'), message
+    /frames/000000/         attrs: t [s], step, dt [s], complete (set last)
+        x (N,d) [m]  v (N,d) [m/s]  p (N,) [Pa, virial-corrected]  p_raw (N,) [Pa]
+        kind (N,) int8  id (N,) int64  a, a_star (N,d) [m/s²] (total and non-pressure accelerations, for restart)
+        bodies/...          rigid-body state (when the scene has free solids)
+    /log/<column>           one row per time step (t, dt, ppe_iterations, ppe_residual, …)
+
+A frame is valid only when its ``complete`` attribute is set; the file is valid only
+when ``status`` is not ``running``.  The file is flushed after every frame, so a run
+killed at any moment leaves every complete frame readable and a status of
+``running`` — it never looks finished.  ``--resume`` continues from the last complete
+frame and refuses a file written by another scene, config or format version.
+"""
+from __future__ import annotations
+
+import subprocess
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from . import __version__
+
+FORMAT = "isph-run"
+FORMAT_VERSION = 1
+FRAME_FIELDS = ("x", "v", "p", "p_raw", "kind", "id", "a", "a_star")
+
+
+class ResumeError(RuntimeError):
+    """--resume refused: the file does not belong to this scene/config/format."""
+
+
+def git_revision():
+    try:
+        here = Path(__file__).resolve().parent
+        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=here,
+                             capture_output=True, text=True, timeout=5)
+        rev = out.stdout.strip() or "unknown"
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                               cwd=here, capture_output=True, text=True, timeout=5).stdout.strip()
+        return rev + ("+dirty" if dirty else "")
+    except Exception:
+        return "unknown"
+
+
+@dataclass
+class Frame:
+    t: float
+    step: int
+    dt: float
+    x: np.ndarray
+    v: np.ndarray
+    p: np.ndarray
+    kind: np.ndarray
+    id: np.ndarray
+    a: np.ndarray | None = None
+    a_star: np.ndarray | None = None
+    p_raw: np.ndarray | None = None
+    bodies: dict = field(default_factory=dict)
+    extra: dict = field(default_factory=dict)  # scalar attrs (restart bookkeeping)
+
+
+def _frame_names(f):
+    if "frames" not in f:
+        return []
+    names = sorted(f["frames"].keys())
+    return [n for n in names if f["frames"][n].attrs.get("complete", False)]
+
+
+class RunFile:
+    """Writer for one run (create new, or reopen for --resume)."""
+
+    def __init__(self, path, cfg, scene, dim, resume=False):
+        self.path = Path(path)
+        self.cfg = cfg
+        if resume:
+            if not self.path.exists():
+                raise ResumeError(f"--resume: {self.path} does not exist")
+            self.f = h5py.File(self.path, "r+")
+            a = self.f.attrs
+            if a.get("format") != FORMAT or int(a.get("format_version", -1)) != FORMAT_VERSION:
+                raise ResumeError(f"--resume: {self.path} is not an isph run file of format "
+                                  f"version {FORMAT_VERSION}")
+            if a.get("scene") != scene:
+                raise ResumeError(f"--resume: {self.path} was written by scene "
+                                  f"{a.get('scene')!r}, not {scene!r}")
+            if a.get("config_digest") != cfg.digest():
+                raise ResumeError(f"--resume: {self.path} was written with a different "
+                                  f"config (digest {a.get('config_digest')} != {cfg.digest()})")
+            # drop incomplete frames (a kill during a write)
+            for n in list(self.f["frames"].keys()):
+                if not self.f["frames"][n].attrs.get("complete", False):
+                    del self.f["frames"][n]
+            a["status"] = "running"
+            a["message"] = "resumed"
+        else:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = self.path.with_suffix(self.path.suffix + ".part")
+            self.f = h5py.File(tmp, "w")
+            self.f.close()
+            tmp.replace(self.path)
+            self.f = h5py.File(self.path, "r+")
+            a = self.f.attrs
+            a["format"] = FORMAT
+            a["format_version"] = FORMAT_VERSION
+            a["isph_version"] = __version__
+            a["git_revision"] = git_revision()
+            a["scene"] = scene
+            a["config_yaml"] = cfg.to_yaml()
+            a["config_digest"] = cfg.digest()
+            a["dim"] = int(dim)
+            a["status"] = "running"
+            a["message"] = ""
+            self.f.create_group("frames")
+            self.f.create_group("log")
+        self.f.flush()
+
+    # --- frames -----------------------------------------------------------------
+    def n_frames(self):
+        return len(_frame_names(self.f))
+
+    def last_frame(self):
+        names = _frame_names(self.f)
+        if not names:
+            return None
+        return _read_frame(self.f["frames"][names[-1]])
+
+    def write_frame(self, fr: Frame):
+        name = f"{self.n_frames():06d}"
+        g = self.f["frames"].create_group(name)
+        g.attrs["t"] = float(fr.t)
+        g.attrs["step"] = int(fr.step)
+        g.attrs["dt"] = float(fr.dt)
+        for k, val in fr.extra.items():
+            g.attrs["x_" + k] = val
+        for k in FRAME_FIELDS:
+            val = getattr(fr, k)
+            if val is not None:
+                g.create_dataset(k, data=val)
+        if fr.bodies:
+            b = g.create_group("bodies")
+            for k, val in fr.bodies.items():
+                b.create_dataset(k, data=np.asarray(val))
+        g.attrs["complete"] = True
+        self.f.flush()
+        self.write_xdmf()
+
+    # --- per-step log --------------------------------------------------------------
+    def append_log(self, rows: dict):
+        """Append columns (equal-length 1-D arrays) to /log."""
+        lg = self.f["log"]
+        for k, vals in rows.items():
+            vals = np.asarray(vals, dtype=np.float64)
+            if k not in lg:
+                lg.create_dataset(k, data=vals, maxshape=(None,), chunks=True)
+            else:
+                ds = lg[k]
+                n0 = ds.shape[0]
+                ds.resize((n0 + len(vals),))
+                ds[n0:] = vals
+        self.f.flush()
+
+    def truncate_log(self, last_step):
+        """On resume: drop log rows beyond ``last_step`` (written after the last frame)."""
+        lg = self.f["log"]
+        if "step" not in lg:
+            return
+        steps = lg["step"][:]
+        keep = int(np.searchsorted(steps, last_step, side="right"))
+        for k in lg:
+            lg[k].resize((keep,))
+
+    def finish(self, status, message=""):
+        self.f.attrs["status"] = status
+        self.f.attrs["message"] = message
+        self.f.flush()
+        self.f.close()
+
+    def close(self):
+        try:
+            self.f.close()
+        except Exception:
+            pass
+
+    def write_xdmf(self):
+        write_xdmf(self.path, self.f)
+
+
+def _read_frame(g):
+    kw = {k: g[k][()] for k in FRAME_FIELDS if k in g}
+    bodies = {k: g["bodies"][k][()] for k in g["bodies"]} if "bodies" in g else {}
+    extra = {k[2:]: g.attrs[k] for k in g.attrs if k.startswith("x_")}
+    return Frame(t=float(g.attrs["t"]), step=int(g.attrs["step"]), dt=float(g.attrs["dt"]),
+                 bodies=bodies, extra=extra, **kw)
+
+
+def read_frames(path, every=1):
+    """Yield the complete frames of a run file (attributes t, x, v, p, kind, id, …)."""
+    with h5py.File(path, "r") as f:
+        for n in _frame_names(f)[::every]:
+            yield _read_frame(f["frames"][n])
+
+
+def read_meta(path):
+    """Root attributes and the per-step log of a run file."""
+    with h5py.File(path, "r") as f:
+        meta = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
+        meta["log"] = {k: f["log"][k][()] for k in f["log"]} if "log" in f else {}
+        meta["n_frames"] = len(_frame_names(f))
+    return meta
+
+
+def read_config(path):
+    import yaml
+    with h5py.File(path, "r") as f:
+        return yaml.safe_load(f.attrs["config_yaml"])
+
+
+def write_xdmf(h5path, f):
+    """XDMF 3 sidecar: a temporal collection of Polyvertex grids, one per frame."""
+    h5name = Path(h5path).name
+    dim = int(f.attrs["dim"])
+    parts = ['<?xml version="1.0" ?>', '<Xdmf Version="3.0">', "<Domain>",
+             '<Grid Name="particles" GridType="Collection" CollectionType="Temporal">']
+    for n in _frame_names(f):
+        g = f["frames"][n]
+        N = g["x"].shape[0]
+        base = f"{h5name}:/frames/{n}"
+        geom = "XY" if dim == 2 else "XYZ"
+        parts.append(f'<Grid Name="frame{n}" GridType="Uniform">')
+        parts.append(f'<Time Value="{g.attrs["t"]:.12g}"/>')
+        parts.append(f'<Topology TopologyType="Polyvertex" NumberOfElements="{N}"/>')
+        parts.append(f'<Geometry GeometryType="{geom}"><DataItem Dimensions="{N} {dim}" '
+                     f'NumberType="Float" Precision="8" Format="HDF">{base}/x</DataItem></Geometry>')
+        parts.append(f'<Attribute Name="velocity" AttributeType="Vector" Center="Node">'
+                     f'<DataItem Dimensions="{N} {dim}" NumberType="Float" Precision="8" '
+                     f'Format="HDF">{base}/v</DataItem></Attribute>')
+        parts.append(f'<Attribute Name="pressure" AttributeType="Scalar" Center="Node">'
+                     f'<DataItem Dimensions="{N}" NumberType="Float" Precision="8" '
+                     f'Format="HDF">{base}/p</DataItem></Attribute>')
+        parts.append(f'<Attribute Name="kind" AttributeType="Scalar" Center="Node">'
+                     f'<DataItem Dimensions="{N}" NumberType="Int" Precision="1" '
+                     f'Format="HDF">{base}/kind</DataItem></Attribute>')
+        parts.append(f'<Attribute Name="id" AttributeType="Scalar" Center="Node">'
+                     f'<DataItem Dimensions="{N}" NumberType="Int" Precision="8" '
+                     f'Format="HDF">{base}/id</DataItem></Attribute>')
+        parts.append("</Grid>")
+    parts += ["</Grid>", "</Domain>", "</Xdmf>"]
+    Path(h5path).with_suffix(".xdmf").write_text("\n".join(parts) + "\n")

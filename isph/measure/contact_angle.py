@@ -1,0 +1,319 @@
+"""Free-surface particles and the contact angle of a sessile drop (paper §3.2, Figs. 7–8).
+
+Two measurements of the apparent contact angle θ, measured inside the liquid (0–180°),
+on a flat wall at height ``wall_level`` (the last coordinate is vertical):
+
+* :func:`contact_angle_paper` — the paper's method: free-surface particles by a kernel
+  sum, the six closest to the contact point, a straight line through them.  Local: it
+  sees the angle within a few Δx of the contact line.
+* :func:`contact_angle_capfit` — a circle (2D) / sphere (3D) fitted to the free surface
+  above 2Δx over the wall, θ from the cap geometry.  Global: it assumes the drop is a
+  spherical cap (Bond number ≪ 1, at rest).
+
+Only liquid particles are passed in; the kernel sums see no wall particles, so the liquid
+row on the wall is "surface" too and is excluded by height (``wall_band``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+from scipy import optimize as _optimize
+
+from isph.measure.fluctuation import kernel_pairs, wendland_c2
+from isph.measure.oscillation import _check_finite, _check_positions, _check_positive
+
+
+# --------------------------------------------------------------------------------------
+# free-surface particles
+# --------------------------------------------------------------------------------------
+@lru_cache(maxsize=64)
+def _lattice_sums(dim, h_over_dx):
+    """Kernel sums Σ_b V W on a unit lattice: (full, first row of a flat surface, second row)."""
+    n = int(np.ceil(2.0 * h_over_dx))
+    g = np.arange(-n, n + 1, dtype=float)
+    grid = np.stack(np.meshgrid(*[g] * dim, indexing="ij"), axis=-1).reshape(-1, dim)
+    w = wendland_c2(np.linalg.norm(grid, axis=1), h_over_dx, dim)
+    up = grid[:, -1]
+    return float(w.sum()), float(w[up <= 0].sum()), float(w[up <= 1].sum())
+
+
+@lru_cache(maxsize=64)
+def _wall_table(dim, h_over_dx):
+    """Kernel sum of a lattice wall filling z < 0 seen from height z above it, unit Δx.
+
+    Row sums ρ(δ) = Σ_i W(|(i, δ)|) over the in-plane lattice offsets i, summed over wall
+    rows at depths δ = z + m + 1/2, m = 0, 1, …; tabulated on z ∈ [−1/2, 2h/Δx].
+    Exact for lattice-aligned positions, smooth in between.
+    """
+    n = int(np.ceil(2.0 * h_over_dx))
+    g = np.arange(-n, n + 1, dtype=float)
+    plane = np.stack(np.meshgrid(*[g] * (dim - 1), indexing="ij"), axis=-1).reshape(-1, dim - 1)
+    rho2 = np.sum(plane**2, axis=1)
+    zs = np.linspace(-0.5, 2.0 * h_over_dx, 400)
+    depths = zs[:, None] + np.arange(n + 1)[None, :] + 0.5
+    r = np.sqrt(rho2[None, None, :] + depths[:, :, None] ** 2)
+    return zs, wendland_c2(r, h_over_dx, dim).sum(axis=(1, 2))
+
+
+def wall_kernel_sum(z, dx, h, dim):
+    """Σ_b V_b W_ab of a flat lattice wall (spacing Δx) below a particle at height z [m]
+    above the wall plane; dimensionless.  Wall particle rows sit at −Δx/2, −3Δx/2, …"""
+    zs, table = _wall_table(int(dim), float(h) / float(dx))
+    return np.interp(np.asarray(z, dtype=float) / dx, zs, table, right=0.0)
+
+
+def default_surface_threshold(dim, dx, h):
+    """Default threshold of :func:`surface_particles`, as a fraction of the full sum.
+
+    Midway between the kernel sums of the first and the second particle row below a flat
+    free surface of a square/cubic lattice, each divided by the full-lattice sum: the
+    criterion then picks a one-particle-thick layer.  For Wendland C2 it is about 0.81
+    at h/Δx = 2, 0.73 at 3, 0.69 at 3.75 (rows: 0.69/0.93, 0.62/0.83, 0.60/0.77).
+    """
+    full, row0, row1 = _lattice_sums(int(dim), float(h) / float(dx))
+    return 0.5 * (row0 + row1) / full
+
+
+def kernel_sum(x, dx, h):
+    """Σ_b V_b W_ab over the given particles (b = a included), V_b = Δx^d; dimensionless."""
+    x = _check_positions(x)
+    dx = float(_check_positive(dx, "dx"))
+    h = float(_check_positive(h, "h"))
+    n, d = x.shape
+    vol = np.full(n, dx**d)
+    out = np.zeros(n)
+    for i, j, r in kernel_pairs(x, h, None, vol):
+        out += np.bincount(i, weights=wendland_c2(r, h, d) * vol[j], minlength=n)
+    return out
+
+
+def surface_particles(x, dx, h, threshold=None, wall_level=None):
+    """Boolean mask of free-surface particles by a kernel-sum criterion.
+
+    Particle a is at the surface if  S_a = Σ_b V_b W_ab  <  threshold · S_full,
+    with V_b = Δx^d, the sum over the given particles only (a included, Wendland C2 of
+    support 2h), and S_full the same sum over a complete square/cubic lattice of spacing
+    Δx (≈ 1).  Missing neighbours — gas, or a wall not passed in — lower S_a.
+
+    Parameters
+    ----------
+    x : (N, d) array [m];  dx : float [m] particle spacing;  h : float [m] smoothing length
+    threshold : float in (0, 1), optional
+        Fraction of S_full.  Default :func:`default_surface_threshold`: midway between
+        the first and second row of a flat lattice surface (≈ 0.69 at h/Δx = 3.75,
+        0.81 at h/Δx = 2), so that a layer about one particle thick is selected.  Larger
+        values select a thicker layer.
+    wall_level : float [m], optional
+        Height of a flat wall below the particles.  If given, the kernel sum of a
+        lattice wall filling the half-space below it (:func:`wall_kernel_sum`) is added,
+        as if wall particles had been passed in, so the liquid row on the wall is not
+        flagged.  Default: liquid particles only.
+    """
+    x = _check_positions(x)
+    dx = float(_check_positive(dx, "dx"))
+    h = float(_check_positive(h, "h"))
+    d = x.shape[1]
+    if threshold is None:
+        threshold = default_surface_threshold(d, dx, h)
+    threshold = float(_check_finite(threshold, "threshold"))
+    if not 0.0 < threshold < 1.0:
+        raise ValueError(f"threshold must be in (0, 1), got {threshold!r}")
+    full = _lattice_sums(d, h / dx)[0]
+    S = kernel_sum(x, dx, h)
+    if wall_level is not None:
+        wall = float(_check_finite(wall_level, "wall_level"))
+        S = S + wall_kernel_sum(x[:, -1] - wall, dx, h, d)
+    return S < threshold * full
+
+
+# --------------------------------------------------------------------------------------
+# contact angle
+# --------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ContactAngle:
+    """Apparent contact angle [degrees], measured inside the liquid.
+
+    angle : the mean over ``angles``
+    angles : per contact point — (left, right) in 2D with side='both', (one,) otherwise
+    contact_points : (k, 2) array — (x, wall_level) in 2D; (r_c, wall_level) in the r–z
+        half-plane in 3D
+    n_fit : particles used in each line fit
+    """
+
+    angle: float
+    angles: tuple
+    contact_points: np.ndarray
+    n_fit: int
+
+
+def _check_wall_inputs(x_liquid, wall_level, dx, h):
+    x = _check_positions(x_liquid, "x_liquid", min_rows=3)
+    wall = float(_check_finite(wall_level, "wall_level"))
+    dx = float(_check_positive(dx, "dx"))
+    h = float(_check_positive(h, "h"))
+    z = x[:, -1] - wall
+    if np.min(z) < -0.5 * dx:
+        raise ValueError(f"x_liquid has particles more than dx/2 below wall_level = {wall} "
+                         f"(lowest at {wall + np.min(z)}): wrong wall_level or vertical axis?")
+    return x, wall, dx, h, z
+
+
+def _line_direction(p, origin):
+    """Unit direction of the total-least-squares line through p, pointing away from origin."""
+    c = p.mean(axis=0)
+    _, _, vt = np.linalg.svd(p - c, full_matrices=False)
+    d = vt[0]
+    if np.dot(d, c - origin) < 0:
+        d = -d
+    return d
+
+
+def _angle_deg(d_in_liquid, d_up):
+    """Angle between the wall direction into the liquid and the surface line [deg]."""
+    return float(np.clip(np.degrees(np.arctan2(d_up, d_in_liquid)), 0.0, 180.0))
+
+
+def contact_angle_paper(x_liquid, wall_level, dx, h, side="both", *, n_fit=6, threshold=None,
+                        wall_band=1.0):
+    """Contact angle by the paper's method (§3.2) [degrees].
+
+    1. Free-surface particles by :func:`surface_particles` (``threshold``); those within
+       ``wall_band``·Δx of the wall (the liquid row on the wall, "surface" only because no
+       wall particles are passed in) are dropped.
+    2. Contact point, where the free surface meets the wall plane:
+       2D — the ends of the liquid row on the wall, x_min − Δx/2 and x_max + Δx/2;
+       3D — the ring of radius r_c = Δx √(n_wall/π) (area of the n_wall particles in the
+       wall row, one per Δx²) about the drop's vertical axis through its centroid.
+    3. The ``n_fit`` = 6 surface particles closest to the contact point (3D: in the r–z
+       half-plane, r the distance from the axis, and 6 per Δx of ring circumference,
+       n_fit·round(2π r_c/Δx) particles), and a straight line through them by total least
+       squares (orientation-independent, so θ near 90° is as good as any).
+    4. θ = angle between the wall, pointing into the liquid, and that line, pointing away
+       from the contact point: 0° (wetting) … 180° (non-wetting).
+
+    Parameters
+    ----------
+    x_liquid : (N, d) array [m], liquid particles only (d = 2 or 3, vertical last)
+    wall_level : float [m], height of the wall plane
+    dx : float [m] particle spacing;  h : float [m] smoothing length
+    side : 'both' | 'left' | 'right' — 2D: which contact point(s); 3D: only 'both'
+    n_fit : int ≥ 2, particles per line fit (paper: 6)
+    threshold : surface threshold (see :func:`surface_particles`)
+    wall_band : float, height above the wall (in Δx) of the excluded wall row
+
+    Returns
+    -------
+    ContactAngle
+    """
+    x, wall, dx, h, z = _check_wall_inputs(x_liquid, wall_level, dx, h)
+    if side not in ("both", "left", "right"):
+        raise ValueError(f"side must be 'both', 'left' or 'right', got {side!r}")
+    n_fit = int(_check_positive(n_fit, "n_fit"))
+    if n_fit < 2:
+        raise ValueError(f"n_fit must be >= 2, got {n_fit}")
+    wall_band = float(_check_positive(wall_band, "wall_band"))
+    d = x.shape[1]
+    on_wall = z < wall_band * dx
+    if not np.any(on_wall):
+        raise ValueError(f"no liquid particle within wall_band*dx = {wall_band * dx} of "
+                         "the wall: the drop does not touch it")
+    free = surface_particles(x, dx, h, threshold, wall_level=wall)
+    if d == 2:
+        pts = np.column_stack([x[:, 0], z])[free]
+        ends = {"left": (x[on_wall, 0].min() - 0.5 * dx, +1.0),
+                "right": (x[on_wall, 0].max() + 0.5 * dx, -1.0)}
+        sides = ("left", "right") if side == "both" else (side,)
+        k_use = n_fit
+    else:
+        if side != "both":
+            raise ValueError(f"side must be 'both' in 3D (one contact ring), got {side!r}")
+        axis = x[:, :2].mean(axis=0)
+        r = np.linalg.norm(x[:, :2] - axis, axis=1)
+        pts = np.column_stack([r, z])[free]
+        r_c = dx * np.sqrt(np.count_nonzero(on_wall) / np.pi)
+        ends = {"ring": (r_c, -1.0)}
+        sides = ("ring",)
+        k_use = n_fit * max(1, int(round(2.0 * np.pi * r_c / dx)))
+    if pts.shape[0] < max(2, k_use):
+        raise ValueError(f"only {pts.shape[0]} free-surface particles away from the wall; "
+                         f"need {k_use} for the line fit")
+    angles, cps = [], []
+    for s in sides:
+        xc, into = ends[s]
+        cp = np.array([xc, 0.0])
+        near = np.argsort(np.hypot(pts[:, 0] - xc, pts[:, 1]))[:k_use]
+        direction = _line_direction(pts[near], cp)
+        angles.append(_angle_deg(into * direction[0], direction[1]))
+        cps.append([xc, wall])
+    return ContactAngle(float(np.mean(angles)), tuple(angles), np.asarray(cps), int(k_use))
+
+
+@dataclass(frozen=True)
+class CapFit:
+    """Contact angle from a circle/sphere fitted to the free surface.
+
+    angle [deg]; centre (d,) [m] and radius [m] of the fitted cap (radius includes the
+    surface offset); residual [m], RMS distance of the fitted particles from the fit;
+    n_used: particles fitted.
+    """
+
+    angle: float
+    centre: np.ndarray
+    radius: float
+    residual: float
+    n_used: int
+
+
+def fit_sphere(p):
+    """Least-squares circle (2D) / sphere (3D) through points p (n, d): (centre, radius, rms).
+
+    Algebraic (Kåsa) fit, |p|² = 2 c·p + k, R² = k + |c|², refined by Gauss–Newton on
+    the geometric residuals |p − c| − R (scipy least_squares).
+    """
+    p = _check_positions(p, "p")
+    if p.shape[0] < p.shape[1] + 1:
+        raise ValueError(f"p needs at least {p.shape[1] + 1} points, got {p.shape[0]}")
+    A = np.column_stack([2.0 * p, np.ones(p.shape[0])])
+    sol, *_ = np.linalg.lstsq(A, np.sum(p * p, axis=1), rcond=None)
+    c0, k = sol[:-1], sol[-1]
+    R0 = np.sqrt(max(k + c0 @ c0, 0.0))
+
+    def res(q):
+        return np.linalg.norm(p - q[:-1], axis=1) - q[-1]
+
+    fit = _optimize.least_squares(res, np.append(c0, R0), method="lm")
+    c, R = fit.x[:-1], abs(fit.x[-1])
+    rms = float(np.sqrt(np.mean(res(np.append(c, R)) ** 2)))
+    return c, float(R), rms
+
+
+def contact_angle_capfit(x_liquid, wall_level, dx, h, *, min_height=2.0, threshold=None,
+                         surface_offset=0.5):
+    """Contact angle from a circle (2D) / sphere (3D) fitted to the free surface [degrees].
+
+    1. Free-surface particles (:func:`surface_particles`) higher than ``min_height``·Δx
+       over the wall (away from the wall row and from the contact line, where the
+       surface need not be circular).
+    2. Circle/sphere fit (:func:`fit_sphere`): centre c, radius R_fit.  The surface
+       particles' centres lie about Δx/2 inside the liquid's outline, so the cap radius
+       is R = R_fit + ``surface_offset``·Δx.
+    3. Cap geometry: cos θ = −(c_z − wall_level)/R, θ > 90° when the centre is above the
+       wall.
+
+    Parameters as in :func:`contact_angle_paper`; returns :class:`CapFit` (angle,
+    centre, radius, RMS residual of the fit, number of particles used).
+    """
+    x, wall, dx, h, z = _check_wall_inputs(x_liquid, wall_level, dx, h)
+    min_height = float(_check_finite(min_height, "min_height"))
+    surface_offset = float(_check_finite(surface_offset, "surface_offset"))
+    d = x.shape[1]
+    use = surface_particles(x, dx, h, threshold, wall_level=wall) & (z > min_height * dx)
+    if np.count_nonzero(use) < d + 2:
+        raise ValueError(f"only {np.count_nonzero(use)} free-surface particles above "
+                         f"min_height*dx = {min_height * dx}: cannot fit a cap")
+    c, R, rms = fit_sphere(x[use])
+    R = R + surface_offset * dx
+    cos_t = np.clip(-(c[-1] - wall) / R, -1.0, 1.0)
+    return CapFit(float(np.degrees(np.arccos(cos_t))), c, R, rms, int(np.count_nonzero(use)))

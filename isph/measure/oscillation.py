@@ -1,0 +1,595 @@
+"""Drop shape and oscillation metrics (paper §3.1, Eqs. 26–27).
+
+Pure numpy/scipy functions on plain arrays, SI units.  Positions ``x`` are ``(N, d)``
+arrays with ``d = 2`` or ``3``; the last axis is vertical.
+
+* :func:`drop_axes` — semi-axes along the coordinate axes, from second moments and from
+  the extent.
+* :func:`equivalent_radius` — radius of the equal-area circle / equal-volume sphere.
+* :func:`rayleigh_period`, :func:`sigma_from_period` — mode-2 period of an inviscid drop
+  (Rayleigh 1879; paper Eqs. 26–27) and its inverse.
+* :func:`oscillation_period` — period of a time series, from the FFT peak and from zero
+  crossings, each with an uncertainty; refuses records that are too short.
+* :func:`decay_rate`, :func:`lamb_decay_rate` — envelope decay rate and the weak-viscosity
+  Lamb reference.
+* :func:`overdamped` — does the signal fail to complete one oscillation (paper Fig. 4c)?
+
+A note on the mode-2 signal: a semi-axis a(t) of a drop oscillating in mode 2 goes through
+one full cycle per period of the shape (long along x → long along y → long along x), so
+the period of a(t) *is* the mode-2 period of Eqs. 26–27.
+
+The small ``_check_*`` validators at the top are shared by the other ``isph.measure``
+modules.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import optimize as _optimize
+
+
+# --------------------------------------------------------------------------------------
+# input validation shared by isph.measure.*
+# --------------------------------------------------------------------------------------
+def _check_dim(dim):
+    if isinstance(dim, bool) or dim not in (2, 3):
+        raise ValueError(f"dim must be 2 or 3, got {dim!r}")
+    return int(dim)
+
+
+def _check_positions(x, name="x", min_rows=1):
+    """(N, d) float array, d in {2, 3}, all finite, N >= min_rows."""
+    try:
+        a = np.asarray(x, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a numeric (N, d) array: {exc}") from None
+    if a.ndim != 2 or a.shape[1] not in (2, 3):
+        raise ValueError(f"{name} must be an (N, d) array with d = 2 or 3, got shape {a.shape}")
+    if a.shape[0] < min_rows:
+        raise ValueError(f"{name} needs at least {min_rows} particle(s), got {a.shape[0]}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} contains non-finite values (NaN or inf)")
+    return a
+
+
+def _check_finite(value, name):
+    """Finite float (or array of floats)."""
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be numeric, got {value!r}") from None
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return a
+
+
+def _check_positive(value, name):
+    """Finite, strictly positive float (or array of them)."""
+    a = _check_finite(value, name)
+    if a.size == 0 or not np.all(a > 0):
+        raise ValueError(f"{name} must be positive, got {value!r}")
+    return a
+
+
+def _scalar(a):
+    """Return a Python float for 0-d input, the array otherwise."""
+    a = np.asarray(a, dtype=float)
+    return float(a) if a.ndim == 0 else a
+
+
+def _check_series(t, y, name="signal", min_len=8):
+    """1-D strictly increasing finite t and finite y of the same length."""
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    if t.ndim != 1:
+        raise ValueError(f"t must be a 1-D array, got shape {t.shape}")
+    if y.ndim != 1:
+        raise ValueError(f"{name} must be a 1-D array, got shape {y.shape}")
+    if t.shape != y.shape:
+        raise ValueError(f"t and {name} must have the same length, got {t.size} and {y.size}")
+    if t.size < min_len:
+        raise ValueError(f"{name} needs at least {min_len} samples, got {t.size}")
+    if not np.all(np.isfinite(t)):
+        raise ValueError("t contains non-finite values (NaN or inf)")
+    if not np.all(np.isfinite(y)):
+        raise ValueError(f"{name} contains non-finite values (NaN or inf)")
+    if not np.all(np.diff(t) > 0):
+        raise ValueError("t must be strictly increasing")
+    return t, y
+
+
+# --------------------------------------------------------------------------------------
+# drop geometry
+# --------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class DropAxes:
+    """Semi-axes of a drop along the coordinate axes [m].
+
+    ``moments[k]``: from the second moment about the centroid (uniform ellipse/ellipsoid);
+    ``extent[k]``: half of (max − min) along axis k; ``centroid``: mean position.
+    """
+
+    centroid: np.ndarray
+    moments: np.ndarray
+    extent: np.ndarray
+
+
+def drop_axes(x, dx=None):
+    """Semi-axes of a drop along each coordinate axis, two ways.
+
+    From second moments about the centroid c, with ⟨·⟩ the particle average:
+
+    * 2D, uniform ellipse:   a_k = 2 √⟨(x_k − c_k)²⟩      (⟨x²⟩ = a²/4)
+    * 3D, uniform ellipsoid: a_k = √(5 ⟨(x_k − c_k)²⟩)    (⟨x²⟩ = a²/5)
+
+    From the extent: a_k = (max x_k − min x_k) / 2.
+
+    Parameters
+    ----------
+    x : (N, d) array [m]
+        Particle positions, d = 2 or 3.
+    dx : float, optional [m]
+        Particle spacing.  If given, each particle is taken as a cell of side dx: the
+        extent gains dx/2 (the outer particles' centres lie dx/2 inside the outline) and
+        the second moment gains dx²/12 (the moment of a cell about its centre).  Leave it
+        out for the raw particle-centre values.
+
+    Returns
+    -------
+    DropAxes
+        ``centroid``, ``moments`` and ``extent``, each a length-d array.
+
+    Notes
+    -----
+    The axes are the *coordinate* axes, not principal axes: this is what an ellipse
+    aligned with x and y oscillating in mode 2 needs.  Moments of the shrinking axis read
+    a few per cent high when particles crowd at the free surface (PySPH elliptical drop,
+    REFERENCES.md); the extent is sensitive to single stray particles.
+    """
+    x = _check_positions(x, min_rows=2)
+    d = x.shape[1]
+    c = x.mean(axis=0)
+    m2 = ((x - c) ** 2).mean(axis=0)
+    half = 0.5 * (x.max(axis=0) - x.min(axis=0))
+    if dx is not None:
+        dx = float(_check_positive(dx, "dx"))
+        m2 = m2 + dx * dx / 12.0
+        half = half + 0.5 * dx
+    semi = 2.0 * np.sqrt(m2) if d == 2 else np.sqrt(5.0 * m2)
+    return DropAxes(centroid=c, moments=semi, extent=half)
+
+
+def equivalent_radius(n_particles, dx, dim):
+    """Radius of the circle (2D) / sphere (3D) with the particles' area / volume [m].
+
+    2D: π R² = N Δx²  →  R = Δx √(N/π);  3D: (4/3) π R³ = N Δx³  →  R = Δx (3N/(4π))^(1/3).
+
+    Parameters
+    ----------
+    n_particles : int  (number of liquid particles, > 0)
+    dx : float [m]     (particle spacing; each particle has volume Δx^d)
+    dim : 2 or 3
+    """
+    dim = _check_dim(dim)
+    n = _check_positive(n_particles, "n_particles")
+    dx = _check_positive(dx, "dx")
+    vol = n * dx**dim
+    r = np.sqrt(vol / np.pi) if dim == 2 else np.cbrt(3.0 * vol / (4.0 * np.pi))
+    return _scalar(r)
+
+
+def rayleigh_period(R, rho, sigma, dim):
+    """Mode-2 oscillation period of an inviscid drop [s].
+
+    2D (cylinder, paper Eq. 26):  T = 2π √(ρ R³ / (6 σ))      (ω² = 6σ/(ρR³))
+    3D (sphere,   paper Eq. 27):  T = π  √(ρ R³ / (2 σ))      (ω² = 8σ/(ρR³))
+
+    Rayleigh (1879); Nugent & Posch (2000) for 2D.  R is the radius of the equal-area
+    circle / equal-volume sphere (:func:`equivalent_radius`).
+
+    Parameters
+    ----------
+    R : float [m];  rho : float [kg/m³];  sigma : float [N/m]
+    dim : 2 or 3
+    """
+    dim = _check_dim(dim)
+    R = _check_positive(R, "R")
+    rho = _check_positive(rho, "rho")
+    sigma = _check_positive(sigma, "sigma")
+    if dim == 2:
+        T = 2.0 * np.pi * np.sqrt(rho * R**3 / (6.0 * sigma))
+    else:
+        T = np.pi * np.sqrt(rho * R**3 / (2.0 * sigma))
+    return _scalar(T)
+
+
+def sigma_from_period(T, R, rho, dim):
+    """Surface tension from a measured mode-2 period [N/m]; inverse of :func:`rayleigh_period`.
+
+    2D: σ = 2π² ρ R³ / (3 T²)  (from Eq. 26);  3D: σ = π² ρ R³ / (2 T²)  (from Eq. 27).
+    """
+    dim = _check_dim(dim)
+    T = _check_positive(T, "T")
+    R = _check_positive(R, "R")
+    rho = _check_positive(rho, "rho")
+    if dim == 2:
+        s = 2.0 * np.pi**2 * rho * R**3 / (3.0 * T**2)
+    else:
+        s = np.pi**2 * rho * R**3 / (2.0 * T**2)
+    return _scalar(s)
+
+
+# --------------------------------------------------------------------------------------
+# time series
+# --------------------------------------------------------------------------------------
+class OscillationNotMeasurable(ValueError):
+    """Raised when a record is too short / too damped to give a period or decay rate."""
+
+
+def _centred(t, y, reference, detrend):
+    """Signal about its equilibrium: y − reference, or detrended ('constant'/'linear')."""
+    if reference is not None:
+        return y - float(_check_finite(reference, "reference"))
+    if detrend not in ("constant", "linear"):
+        raise ValueError(f"detrend must be 'constant' or 'linear', got {detrend!r}")
+    if detrend == "constant":
+        return y - y.mean()
+    # least-squares line in t (works for non-uniform t)
+    A = np.vstack([t - t.mean(), np.ones_like(t)]).T
+    coef, *_ = np.linalg.lstsq(A, y, rcond=None)
+    return y - A @ coef
+
+
+def _check_fraction(value, name, lo=0.0, hi=1.0):
+    v = float(_check_finite(value, name))
+    if not lo <= v < hi:
+        raise ValueError(f"{name} must be in [{lo}, {hi}), got {value!r}")
+    return v
+
+
+def _crossings(t, s, hysteresis):
+    """Zero crossings of s with a Schmitt trigger of half-width hysteresis·max|s|.
+
+    A crossing is counted only when s goes from below −band to above +band (rising, +1)
+    or the reverse (falling, −1); its time is the mean of the linearly interpolated sign
+    changes between those two samples (one for a clean signal).
+
+    Returns (times, directions) as arrays.
+    """
+    band = hysteresis * np.max(np.abs(s))
+    state = np.where(s > band, 1, np.where(s < -band, -1, 0))
+    out = np.nonzero(state)[0]
+    if out.size < 2:
+        return np.empty(0), np.empty(0, dtype=int)
+    st = state[out]
+    k = np.nonzero(st[1:] != st[:-1])[0]
+    if k.size == 0:
+        return np.empty(0), np.empty(0, dtype=int)
+    a, b, direction = out[k], out[k + 1], st[k + 1]
+    pos = s >= 0
+    raw = np.nonzero(pos[1:] != pos[:-1])[0]  # sign change between raw and raw+1
+    s0, s1 = s[raw], s[raw + 1]
+    tz = t[raw] + (t[raw + 1] - t[raw]) * s0 / (s0 - s1)
+    cs = np.concatenate([[0.0], np.cumsum(tz)])
+    lo = np.searchsorted(raw, a, side="left")
+    hi = np.searchsorted(raw, b, side="left")
+    times = (cs[hi] - cs[lo]) / (hi - lo)
+    return times, direction.astype(int)
+
+
+def _same_direction_periods(times, direction):
+    up = times[direction > 0]
+    dn = times[direction < 0]
+    return np.concatenate([np.diff(up), np.diff(dn)])
+
+
+def _uniform(t, y):
+    """(t, y) on a uniform grid with the same number of samples (linear interpolation)."""
+    dt = np.diff(t)
+    if np.max(np.abs(dt - np.median(dt))) <= 1e-6 * np.median(dt):
+        return t, y
+    tu = np.linspace(t[0], t[-1], t.size)
+    return tu, np.interp(tu, t, y)
+
+
+@dataclass(frozen=True)
+class PeriodResult:
+    """Oscillation period of a signal [s].
+
+    status : 'ok' or 'insufficient' (then every period is NaN and ``message`` says why)
+    period, period_err : the recommended estimate (zero crossings when at least two
+        same-direction spacings exist, otherwise FFT) and its uncertainty
+    period_fft, period_fft_err : FFT-peak estimate and its uncertainty
+    period_zc, period_zc_err : zero-crossing estimate and its standard error
+    n_crossings : zero crossings counted (Schmitt trigger)
+    n_periods : duration / period, the number of periods visible in the record
+    """
+
+    status: str
+    period: float
+    period_err: float
+    period_fft: float
+    period_fft_err: float
+    period_zc: float
+    period_zc_err: float
+    n_crossings: int
+    n_periods: float
+    message: str = ""
+
+    @property
+    def ok(self):
+        return self.status == "ok"
+
+    @property
+    def frequency(self):
+        """1/period [Hz]."""
+        return 1.0 / self.period
+
+
+def _insufficient(msg, strict, n_cross=0, n_periods=np.nan):
+    if strict:
+        raise OscillationNotMeasurable(msg)
+    nan = float("nan")
+    return PeriodResult("insufficient", nan, nan, nan, nan, nan, nan, int(n_cross),
+                        float(n_periods), msg)
+
+
+def oscillation_period(t, signal, *, reference=None, detrend="constant", pad_factor=16,
+                       min_periods=1.5, hysteresis=0.1, band=None, strict=True):
+    """Period of an oscillating signal from the FFT peak and from zero crossings [s].
+
+    1. Centre the signal: subtract ``reference`` (e.g. the equivalent radius R for a drop
+       semi-axis) if given, else remove the mean (``detrend='constant'``) or a fitted line
+       (``detrend='linear'``).
+    2. Zero crossings (Schmitt trigger of half-width ``hysteresis``·max|s|, linear
+       interpolation between samples): T_zc = mean spacing of same-direction crossings
+       (rising→rising and falling→falling pooled); uncertainty = standard error of that
+       mean, std/√n (n ≥ 2; floored at 1 % of the sample spacing; with a single spacing
+       it is √((T_fft − T_zc)² + Δt²)).  Pooling both directions cancels, to first order, the shift
+       of crossing times caused by an offset in the removed mean.
+    3. FFT: resample to a uniform grid if t is non-uniform, zero-pad to ≥ ``pad_factor``×
+       the record length (next power of two), take |X(f)|, find its maximum for
+       f ≥ 1/duration (or inside ``band = (f_lo, f_hi)`` [Hz]) and refine it with a
+       parabola through the three bins around it.  Uncertainty
+       δT_fft = √(δT_bin² + (T_fft − T_zc)²), with δT_bin = T²·δf/2 half a padded bin:
+       padding does not add information, so the disagreement with the independent
+       zero-crossing estimate is the honest part (a short rectangular record biases the
+       peak through the leakage of the negative-frequency image).
+
+    Parameters
+    ----------
+    t : (n,) array [s], strictly increasing (non-uniform allowed)
+    signal : (n,) array (any unit)
+    reference : float, optional — equilibrium value to subtract instead of detrending
+    detrend : 'constant' | 'linear'
+    pad_factor : int ≥ 1 — zero padding factor for the FFT
+    min_periods : float — fewer visible periods than this (duration/T), or fewer than one
+        same-direction pair of crossings, means the period cannot be measured
+    hysteresis : float in [0, 1) — Schmitt-trigger half-width as a fraction of max|s|
+    band : (f_lo, f_hi) [Hz], optional — FFT search band
+    strict : bool — raise :class:`OscillationNotMeasurable` (a ValueError) when the
+        period cannot be measured (default); if False return ``status='insufficient'``
+        with NaN periods instead.  Never returns a number it could not measure.
+
+    Returns
+    -------
+    PeriodResult
+    """
+    t, y = _check_series(t, signal)
+    pad_factor = int(_check_positive(pad_factor, "pad_factor"))
+    min_periods = float(_check_positive(min_periods, "min_periods"))
+    hysteresis = _check_fraction(hysteresis, "hysteresis")
+    s = _centred(t, y, reference, detrend)
+    if not np.any(s != 0):
+        return _insufficient("signal is constant after centring: no oscillation", strict)
+    duration = t[-1] - t[0]
+
+    # 2. zero crossings
+    times, direction = _crossings(t, s, hysteresis)
+    periods = _same_direction_periods(times, direction)
+    n_cross = times.size
+    if periods.size == 0:
+        return _insufficient(
+            f"only {n_cross} zero crossing(s) without a same-direction pair: less than one "
+            "oscillation is visible, the period cannot be measured", strict, n_cross)
+    T_zc = float(periods.mean())
+    dt_med = float(np.median(np.diff(t)))
+    if periods.size > 1:
+        # standard error of the mean spacing, floored at 1 % of a sample spacing (timing
+        # resolution of the interpolated crossings) so that a perfect record is not ±0
+        T_zc_err = float(np.hypot(periods.std(ddof=1) / np.sqrt(periods.size), 0.01 * dt_med))
+    else:
+        T_zc_err = np.nan
+
+    # 3. FFT peak
+    tu, su = _uniform(t, s)
+    dt = tu[1] - tu[0]
+    nfft = 1 << int(np.ceil(np.log2(pad_factor * su.size)))
+    spec = np.abs(np.fft.rfft(su, n=nfft))
+    freq = np.fft.rfftfreq(nfft, d=dt)
+    if band is None:
+        f_lo, f_hi = 1.0 / duration, np.inf
+    else:
+        f_lo, f_hi = (float(v) for v in _check_finite(band, "band"))
+        if not 0 <= f_lo < f_hi:
+            raise ValueError(f"band must be (f_lo, f_hi) with 0 <= f_lo < f_hi, got {band!r}")
+    sel = np.nonzero((freq >= f_lo) & (freq <= f_hi))[0]
+    sel = sel[(sel > 0) & (sel < freq.size - 1)]
+    if sel.size == 0:
+        return _insufficient("no FFT bins inside the search band", strict, n_cross)
+    k = sel[np.argmax(spec[sel])]
+    a, b, c = spec[k - 1], spec[k], spec[k + 1]
+    denom = a - 2.0 * b + c
+    shift = 0.5 * (a - c) / denom if denom != 0 else 0.0
+    df = freq[1] - freq[0]
+    f_pk = freq[k] + shift * df
+    T_fft = 1.0 / f_pk
+    T_bin = 0.5 * df * T_fft**2
+    T_fft_err = float(np.hypot(T_bin, T_fft - T_zc))
+    if not np.isfinite(T_zc_err):
+        # a single spacing has no spread: fall back on the FFT disagreement
+        T_zc_err = float(np.hypot(T_fft - T_zc, dt_med))
+
+    T_best, T_best_err = (T_zc, T_zc_err) if periods.size > 1 else (T_fft, T_fft_err)
+    n_periods = duration / T_best
+    if n_periods < min_periods:
+        return _insufficient(
+            f"only {n_periods:.2f} periods visible (< min_periods = {min_periods}): the "
+            "period cannot be measured reliably", strict, n_cross, n_periods)
+    return PeriodResult("ok", T_best, T_best_err, float(T_fft), T_fft_err, T_zc, T_zc_err,
+                        int(n_cross), float(n_periods))
+
+
+@dataclass(frozen=True)
+class DecayResult:
+    """Exponential decay rate of an oscillation envelope [1/s].
+
+    status : 'ok' or 'insufficient' (rate NaN, ``message`` says why)
+    rate, rate_err : γ in amplitude ∝ exp(−γ t), and the standard error of the fit
+    times, amplitudes : the extrema that were fitted, amplitudes about the fitted offset
+    """
+
+    status: str
+    rate: float
+    rate_err: float
+    times: np.ndarray = field(repr=False)
+    amplitudes: np.ndarray = field(repr=False)
+    message: str = ""
+
+    @property
+    def ok(self):
+        return self.status == "ok"
+
+
+def _extremum(t, s, c0, c1):
+    """Refined (time, value) of the extremum of s between crossings c0 < c1.
+
+    Least-squares parabola through the samples in the central half of [c0, c1] (at least
+    three samples; otherwise the three around the largest |s|); its vertex.  Fitting many
+    samples keeps noise from biasing the peak upward the way picking the largest sample
+    would; every half-cycle has the same shape, so the parabola's own shape error is a
+    common factor that cancels in the decay rate.
+    """
+    inside = np.nonzero((t > c0) & (t < c1))[0]
+    if inside.size == 0:
+        return None
+    q = 0.25 * (c1 - c0)
+    idx = np.nonzero((t >= c0 + q) & (t <= c1 - q))[0]
+    if idx.size < 3:
+        i = inside[np.argmax(np.abs(s[inside]))]
+        idx = np.arange(max(i - 1, 0), min(i + 2, s.size))
+        if idx.size < 3:
+            return t[i], s[i]
+    tc = 0.5 * (c0 + c1)
+    tt, ss = t[idx] - tc, s[idx]
+    c2, c1_, c0_ = np.polyfit(tt, ss, 2)
+    if c2 != 0:
+        dt = -c1_ / (2.0 * c2)
+        if tt[0] <= dt <= tt[-1]:
+            return tc + dt, c0_ + c1_ * dt + c2 * dt * dt
+    i = idx[np.argmax(np.abs(ss))]
+    return t[i], s[i]
+
+
+def decay_rate(t, signal, *, reference=None, detrend="constant", hysteresis=0.1, strict=True):
+    """Exponential decay rate γ of the oscillation envelope [1/s].
+
+    1. Centre the signal as in :func:`oscillation_period`.
+    2. Between consecutive zero crossings (Schmitt trigger), the extremum e_k at t_k:
+       vertex of a least-squares parabola through the samples of the central half of the
+       half-cycle (robust to noise); the e_k alternate in sign.
+    3. Least squares of the extrema, e_k = sgn(e_k)·A·exp(−γ (t_k − t_0)) + c, with an
+       offset c so that a mean left in the centred signal does not bias γ (start: a line
+       through ln of the half peak-to-peak values |e_k − e_{k+1}|/2).  Each e_k comes from
+       its own half-cycle, so the points are independent and ``rate_err``, the fit's
+       standard error of γ, is meaningful (NaN with fewer than five extrema).
+
+    Compare with :func:`lamb_decay_rate`.  Needs at least three full half-cycles (two
+    envelope points); otherwise raises :class:`OscillationNotMeasurable` (``strict``) or
+    returns ``status='insufficient'``.
+
+    Parameters as in :func:`oscillation_period`.
+    """
+    t, y = _check_series(t, signal)
+    hysteresis = _check_fraction(hysteresis, "hysteresis")
+    s = _centred(t, y, reference, detrend)
+    nan = float("nan")
+
+    def fail(msg):
+        if strict:
+            raise OscillationNotMeasurable(msg)
+        return DecayResult("insufficient", nan, nan, np.empty(0), np.empty(0), msg)
+
+    if not np.any(s != 0):
+        return fail("signal is constant after centring: no oscillation")
+    times, _ = _crossings(t, s, hysteresis)
+    if times.size < 4:
+        return fail(f"only {times.size} zero crossing(s): need at least 4 (three full "
+                    "half-cycles) to fit an envelope")
+    ext_t, ext_v = [], []
+    for c0, c1 in zip(times[:-1], times[1:]):
+        e = _extremum(t, s, c0, c1)
+        if e is not None:
+            ext_t.append(e[0])
+            ext_v.append(e[1])
+    ext_t, ext_v = np.asarray(ext_t), np.asarray(ext_v)
+    # initial guess from half peak-to-peak envelope points (offset-free)
+    amp = 0.5 * np.abs(ext_v[:-1] - ext_v[1:])
+    tm = 0.5 * (ext_t[:-1] + ext_t[1:])
+    good = amp > 0
+    if np.count_nonzero(good) < 2:
+        return fail("fewer than three extrema: cannot fit a decay rate")
+    g0 = -np.polyfit(tm[good], np.log(amp[good]), 1)[0]
+    if ext_v.size < 4:
+        return DecayResult("ok", float(g0), nan, ext_t, np.abs(ext_v), "")
+    # least squares e_k = sgn_k A exp(-γ (t_k - t_0)) + c : independent points, offset c
+    sgn = np.sign(ext_v)
+    t0 = ext_t[0]
+
+    def model(tk, A, g, c):
+        return sgn * A * np.exp(-g * (tk - t0)) + c
+
+    A0 = float(np.abs(ext_v[0]))
+    try:
+        popt, pcov = _optimize.curve_fit(model, ext_t, ext_v, p0=(A0, g0, 0.0))
+    except (RuntimeError, _optimize.OptimizeWarning) as exc:  # pragma: no cover
+        return fail(f"envelope fit failed: {exc}")
+    err = float(np.sqrt(pcov[1, 1])) if ext_v.size > 4 and np.isfinite(pcov[1, 1]) else nan
+    return DecayResult("ok", float(popt[1]), err, ext_t, np.abs(ext_v - popt[2]))
+
+
+def lamb_decay_rate(nu, R, dim):
+    """Weak-viscosity decay rate of the mode-2 amplitude [1/s] (Lamb 1932, §355).
+
+    2D (cylinder, mode n = 2):  γ = 2n(n−1) ν/R² = 4 ν/R²
+    3D (sphere,   mode l = 2):  γ = (l−1)(2l+1) ν/R² = 5 ν/R²
+
+    The amplitude decays as exp(−γ t); valid when γ ≪ ω (REFERENCES.md).
+
+    Parameters
+    ----------
+    nu : float [m²/s]  kinematic viscosity;  R : float [m];  dim : 2 or 3
+    """
+    dim = _check_dim(dim)
+    nu = _check_positive(nu, "nu")
+    R = _check_positive(R, "R")
+    return _scalar((4.0 if dim == 2 else 5.0) * nu / R**2)
+
+
+def overdamped(t, signal, *, reference=None, detrend="constant", hysteresis=0.1):
+    """True if the signal does not complete one full oscillation.
+
+    After centring (as in :func:`oscillation_period`), the signal is overdamped when there
+    is no second zero crossing in the same direction (no rising→rising and no
+    falling→falling pair), with the Schmitt trigger ignoring wiggles smaller than
+    ``hysteresis``·max|s|.  This is the paper's Fig. 4c criterion: for h/Δx < 2.75 the
+    drop's axis "damps within the first oscillation itself".
+    """
+    t, y = _check_series(t, signal)
+    hysteresis = _check_fraction(hysteresis, "hysteresis")
+    s = _centred(t, y, reference, detrend)
+    if not np.any(s != 0):
+        return True
+    times, direction = _crossings(t, s, hysteresis)
+    return bool(_same_direction_periods(times, direction).size == 0)

@@ -1,0 +1,360 @@
+r"""Pressure Poisson equation (paper Eqs. 4–7) and its solution.
+
+Discrete Laplacian (Lee et al. 2008, Eq. 5), with c_ab the pair coefficient
+
+    c_ab = (m_b/ρ_b) · 4/(ρ_a+ρ_b) · (r_ab·∇_a W_ab)/(r_ab² + ε²)      (< 0)
+    L(p)_a = Σ_b c_ab (p_a − p_b) = ∇·(∇p/ρ)_a .
+
+Free surface — Nair & Tomar (2014), Eqs. 6–7: the neighbours that a particle near
+the free surface lacks are taken at the ambient pressure p_o.  Their weight is the
+kernel deficiency D_a = κ − Σ_{b present} c_ab, where the completion factor
+κ = Σ_b c_ab is evaluated once per run over a full square/cubic lattice of spacing Δx
+(the "exemplary full kernel neighbourhood") for the chosen kernel and h/Δx:
+
+    L(p)_a = Σ_{b fluid} c_ab (p_a − p_b) + Σ_{b wall} c_ab (p_a − p_b) + D_a (p_a − p_o).
+
+No particle is flagged: D_a is large at the surface and ≈ 0 (either sign) inside.
+
+Walls (static or rigid-body particles) carry no pressure unknown.  Their pressure
+enters each pair through a Neumann condition, ∂p/∂n = ρ (g − a_w)·n
+(Adami et al. 2012 in pairwise form):
+
+    p_b = p_a + ρ (g − a_b)·(r_b − r_a) ,
+
+so that the wall terms are known and move to the right-hand side, and walls hold
+hydrostatic fluid exactly.  The same per-pair wall pressure is used in the pressure
+gradient, which makes fluid → wall forces exact reactions.
+
+Projection: with velocity Verlet the pressure acceleration enters the velocity with
+weight Δt/2, so the PPE reads L(p) = ∇·u* / (Δt/2), ∇·u_a = −(1/ρ_a) Σ m_b u_ab·∇_aW_ab.
+
+The system is written as A p = b with A = −L (positive diagonal, negative
+off-diagonals, symmetric for equal particle volumes) and solved with Jacobi-PCG
+(numba, parallel mat-vec) warm-started from the last pressure, or with scipy.
+Models: ``nair_tomar`` (above), ``none`` (D = 0; pure Neumann, the mean pressure is
+pinned to p_o), ``heuristic`` (particles with kernel sum below a threshold are set to
+p_o, the approach the paper argues against; kept for comparison).
+"""
+import math
+
+import numpy as np
+
+from . import kernels
+from ._numba import njit, pnjit, prange
+from .kinds import FLUID
+
+MODES = {"nair_tomar": 0, "none": 1, "heuristic": 2}
+
+
+class PressureSolveError(RuntimeError):
+    """The PPE solve did not converge; carries the residual and iteration count."""
+
+    def __init__(self, msg, residual, iterations):
+        super().__init__(msg)
+        self.residual = residual
+        self.iterations = iterations
+
+
+def lattice_offsets(dim, dx, h):
+    """Offsets of a full square/cubic lattice neighbourhood within 2h (self excluded)."""
+    n = int(math.ceil(2.0 * h / dx)) + 1
+    r = np.arange(-n, n + 1) * dx
+    grids = np.meshgrid(*([r] * dim), indexing="ij")
+    pts = np.stack([g.ravel() for g in grids], axis=1)
+    d = np.sqrt((pts ** 2).sum(1))
+    keep = (d > 0) & (d < 2.0 * h)
+    return pts[keep]
+
+
+def kappa(dim, dx, h, rho, eps):
+    """Kernel completion factor κ of Eq. 7 [1/(kg m^-3 · m^2)], by lattice summation."""
+    if dim not in (2, 3) or not (dx > 0 and h > 0 and rho > 0):
+        raise ValueError("kappa needs dim in (2, 3) and positive dx, h, rho")
+    off = lattice_offsets(dim, dx, h)
+    r = np.sqrt((off ** 2).sum(1))
+    V = dx ** dim
+    f = np.array([kernels.dw_over_r(ri, h, dim) for ri in r])
+    return float(np.sum(V * (2.0 / rho) * r * r * f / (r * r + eps * eps)))
+
+
+def lattice_kernel_sum(dim, dx, h):
+    """Σ_b V_b W_ab over a full lattice, self included (≈ 1)."""
+    off = lattice_offsets(dim, dx, h)
+    r = np.sqrt((off ** 2).sum(1))
+    V = dx ** dim
+    return float(V * (kernels.w(0.0, h, dim) + sum(kernels.w(ri, h, dim) for ri in r)))
+
+
+@pnjit
+def _assemble(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, kap, mode,
+              gw, p_o, dt_half, ksum_full, threshold, clip, coef, diag, rhs, deficiency,
+              flagged):
+    d = x.shape[1]
+    # heuristic flags first (kernel sum), so rows can eliminate flagged neighbours
+    if mode == 2:
+        w0 = kernels.w(0.0, h, d)
+        for i in prange(nf):
+            s = w0
+            for k in range(indptr[i], indptr[i + 1]):
+                j = indices[k]
+                r2 = 0.0
+                for a in range(d):
+                    dx = x[i, a] - x[j, a]
+                    if lengths[a] > 0.0:
+                        dx -= lengths[a] * math.floor(dx / lengths[a] + 0.5)
+                    r2 += dx * dx
+                s += kernels.w(math.sqrt(r2), h, d)
+            flagged[i] = V * s < threshold * ksum_full
+    for i in prange(nf):
+        sum_f = 0.0
+        sum_w = 0.0
+        div = 0.0
+        wall_rhs = 0.0
+        elim = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            r2 = 0.0
+            rv = np.empty(3)
+            for a in range(d):
+                dx = x[i, a] - x[j, a]
+                if lengths[a] > 0.0:
+                    dx -= lengths[a] * math.floor(dx / lengths[a] + 0.5)
+                rv[a] = dx
+                r2 += dx * dx
+            r = math.sqrt(r2)
+            fr = kernels.dw_over_r(r, h, d)
+            c = V * (2.0 / rho) * r2 * fr / (r2 + eps2)
+            udot = 0.0
+            for a in range(d):
+                udot += (vel[i, a] - vel[j, a]) * rv[a]
+            div -= V * udot * fr
+            if kind[j] == FLUID:
+                sum_f += c
+                if mode == 2 and flagged[j]:
+                    coef[k] = 0.0
+                    elim += c * p_o
+                else:
+                    coef[k] = c
+            else:
+                coef[k] = 0.0
+                sum_w += c
+                # p_i - p_j = -rho (g - a_j).(r_j - r_i) = rho (g - a_j).r_ij
+                gdot = 0.0
+                for a in range(d):
+                    gdot += gw[j, a] * rv[a]
+                wall_rhs += c * rho * gdot
+        # L(p)_i = diagL p_i - sum coef p_j + wall_rhs - D p_o   (wall_rhs: c (p_i - p_j) known)
+        if mode == 0:
+            D = kap - sum_f - sum_w
+            if clip and D > 0.0:
+                D = 0.0  # overfull kernel: no coupling to p_o of the wrong sign
+            diagL = sum_f + D
+        else:
+            D = 0.0
+            diagL = sum_f
+        deficiency[i] = D
+        if mode == 2 and flagged[i]:
+            diag[i] = 1.0
+            rhs[i] = p_o
+            for k in range(indptr[i], indptr[i + 1]):
+                coef[k] = 0.0
+        else:
+            # A = -L :  -diagL p_i + sum coef p_j = -(div/dt_half) + wall_rhs - D p_o
+            diag[i] = -diagL
+            rhs[i] = -(div / dt_half) + wall_rhs - D * p_o - elim
+
+
+@pnjit
+def _matvec(diag, coef, indptr, indices, nf, xv, y):
+    for i in prange(nf):
+        s = diag[i] * xv[i]
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            if j < nf:
+                s += coef[k] * xv[j]
+        y[i] = s
+
+
+@pnjit
+def _dot(a, b):
+    s = 0.0
+    for i in prange(a.shape[0]):
+        s += a[i] * b[i]
+    return s
+
+
+@pnjit
+def _axpy_update(xv, r, p, q, alpha):
+    for i in prange(xv.shape[0]):
+        xv[i] += alpha * p[i]
+        r[i] -= alpha * q[i]
+
+
+@pnjit
+def _precond(r, dinv, z):
+    for i in prange(r.shape[0]):
+        z[i] = dinv[i] * r[i]
+
+
+@pnjit
+def _pupdate(z, p, beta):
+    for i in prange(z.shape[0]):
+        p[i] = z[i] + beta * p[i]
+
+
+@njit
+def _pcg(diag, coef, indptr, indices, nf, b, xv, tol, maxiter, project_mean):
+    n = nf
+    dinv = np.empty(n)
+    for i in range(n):
+        dinv[i] = 1.0 / diag[i] if diag[i] != 0.0 else 1.0
+    r = np.empty(n)
+    q = np.empty(n)
+    z = np.empty(n)
+    p = np.empty(n)
+    if project_mean:
+        mb = b.mean()
+        for i in range(n):
+            b[i] -= mb
+    bnorm = math.sqrt(_dot(b, b))
+    if bnorm == 0.0:
+        for i in range(n):
+            xv[i] = 0.0
+        return 0, 0.0
+    _matvec(diag, coef, indptr, indices, nf, xv, q)
+    for i in range(n):
+        r[i] = b[i] - q[i]
+    res = math.sqrt(_dot(r, r)) / bnorm
+    if res < tol:
+        return 0, res
+    _precond(r, dinv, z)
+    for i in range(n):
+        p[i] = z[i]
+    rz = _dot(r, z)
+    it = 0
+    while it < maxiter:
+        it += 1
+        _matvec(diag, coef, indptr, indices, nf, p, q)
+        pq = _dot(p, q)
+        if pq <= 0.0:
+            return -it, res  # breakdown: A not positive definite along p
+        alpha = rz / pq
+        _axpy_update(xv, r, p, q, alpha)
+        if project_mean:
+            mr = r.mean()
+            for i in range(n):
+                r[i] -= mr
+        res = math.sqrt(_dot(r, r)) / bnorm
+        if res < tol:
+            return it, res
+        _precond(r, dinv, z)
+        rz_new = _dot(r, z)
+        beta = rz_new / rz
+        rz = rz_new
+        _pupdate(z, p, beta)
+    return it, res
+
+
+class PPE:
+    """Assembles and solves the PPE for one particle configuration."""
+
+    def __init__(self, dim, dx, h, rho, eps, mode="nair_tomar", p_o=0.0, tol=1e-8,
+                 maxiter=5000, solver="cg", preconditioner="jacobi", heuristic_threshold=0.9,
+                 clip=True):
+        if mode not in MODES:
+            raise ValueError(f"unknown free-surface model {mode!r}")
+        self.dim, self.dx, self.h, self.rho, self.eps = dim, dx, h, rho, eps
+        self.mode = mode
+        self.p_o = float(p_o)
+        self.tol, self.maxiter = float(tol), int(maxiter)
+        self.solver, self.preconditioner = solver, preconditioner
+        self.threshold = float(heuristic_threshold)
+        self.clip = bool(clip)
+        self.V = dx ** dim
+        self.kappa = kappa(dim, dx, h, rho, eps)
+        self.ksum_full = lattice_kernel_sum(dim, dx, h)
+        self.last_iterations = 0
+        self.last_residual = 0.0
+        self.deficiency = None
+        self.flagged = None
+
+    def assemble(self, x, vel, kind, nf, indptr, indices, lengths, gw, dt_half):
+        nnz = int(indptr[nf])
+        self.coef = np.zeros(nnz)
+        self.diag = np.zeros(nf)
+        self.rhs = np.zeros(nf)
+        self.deficiency = np.zeros(nf)
+        self.flagged = np.zeros(nf, dtype=np.bool_)
+        _assemble(x, vel, kind, nf, indptr, indices, lengths, self.h, self.V, self.rho,
+                  self.eps ** 2, self.kappa, MODES[self.mode], gw, self.p_o, dt_half,
+                  self.ksum_full, self.threshold, self.clip, self.coef, self.diag, self.rhs,
+                  self.deficiency, self.flagged)
+        self.indptr, self.indices, self.nf = indptr, indices, nf
+
+    def matrix(self):
+        """The assembled A as a scipy CSR matrix (for tests and the scipy solvers)."""
+        import scipy.sparse as sp
+        nf = self.nf
+        ip = self.indptr[: nf + 1]
+        ind = self.indices[: ip[-1]].astype(np.int64)
+        rows = np.repeat(np.arange(nf), np.diff(ip))
+        keep = ind < nf
+        A = sp.csr_matrix((self.coef[keep], (rows[keep], ind[keep])), shape=(nf, nf))
+        return (A + sp.diags(self.diag)).tocsr()
+
+    def solve(self, p0):
+        """Solve A p = b from the initial guess p0 (fluid part); returns p (nf,)."""
+        nf = self.nf
+        project = self.mode == "none"
+        x = np.array(p0[:nf], dtype=np.float64)
+        if project and nf:
+            x -= x.mean()  # solve for the zero-mean deviation; the level is pinned to p_o
+        b = self.rhs.copy()
+        if self.solver == "cg":
+            it, res = _pcg(self.diag, self.coef, self.indptr, self.indices, nf, b, x,
+                           self.tol, self.maxiter, project)
+            if it < 0:
+                raise PressureSolveError(
+                    f"PPE: CG breakdown (matrix not positive definite) after {-it} iterations, "
+                    f"relative residual {res:.3e}", res, -it)
+            if project:
+                x = x - x.mean() + self.p_o
+        else:
+            x, it, res = self._solve_scipy(b, x, project)
+        self.last_iterations, self.last_residual = int(it), float(res)
+        if not res < self.tol:
+            raise PressureSolveError(
+                f"PPE did not converge: relative residual {res:.3e} > tol {self.tol:.1e} "
+                f"after {it} iterations ({self.solver})", res, it)
+        return x
+
+    def _solve_scipy(self, b, x0, project):
+        import scipy.sparse.linalg as spla
+        A = self.matrix()
+        if project:
+            b = b - b.mean()
+        M = None
+        if self.preconditioner == "jacobi":
+            M = spla.LinearOperator(A.shape, matvec=lambda r: r / self.diag)
+        elif self.preconditioner == "amg":
+            import pyamg
+            ml = pyamg.smoothed_aggregation_solver(A, symmetry="symmetric")
+            M = ml.aspreconditioner()
+        count = [0]
+
+        def cb(_):
+            count[0] += 1
+        if self.solver == "scipy-minres":
+            x, info = spla.minres(A, b, x0=x0, rtol=self.tol, maxiter=self.maxiter, M=M,
+                                  callback=cb)
+        else:
+            fn = spla.cg if self.solver == "scipy-cg" else spla.bicgstab
+            x, info = fn(A, b, x0=x0, rtol=self.tol, atol=0.0, maxiter=self.maxiter, M=M,
+                         callback=cb)
+        bn = np.linalg.norm(b)
+        res = float(np.linalg.norm(b - A @ x) / bn) if bn > 0 else 0.0
+        if info != 0 and res < self.tol:
+            res = self.tol * 1.0001  # scipy reports failure; do not pass silently
+        if project:
+            x = x - x.mean() + self.p_o
+        return x, count[0], res

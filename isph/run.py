@@ -1,0 +1,56 @@
+"""Run a scene: build, simulate, write — the API behind ``isph run``."""
+from __future__ import annotations
+
+import numpy as np
+
+from . import config as _config
+from .integrator import Simulation, State
+from .io import RunFile
+from .scenes import get_scene
+from .setup import derive
+
+EXIT_OK, EXIT_USAGE, EXIT_UNSTABLE, EXIT_FAILED = 0, 2, 3, 4
+
+
+def build(cfg):
+    der = derive(cfg)
+    scene = get_scene(cfg["scene"])
+    setup = scene.build(cfg, der).ordered()
+    return der, setup
+
+
+def run(cfg, out=None, resume=False, progress=True):
+    """Run ``cfg`` (a resolved Config).  Returns (status, message, sim)."""
+    der, setup = build(cfg)
+    writer = RunFile(out, cfg, cfg["scene"], cfg["dim"], resume=resume) if out else None
+    state = None
+    bodies_state = None
+    sim_dt0 = None
+    if resume:
+        fr = writer.last_frame()
+        if fr is None:
+            resume = False
+        else:
+            state = State(t=fr.t, step=fr.step, x=fr.x.copy(), v=fr.v.copy(), a=fr.a.copy(),
+                          p=fr.p_raw.copy(), kind=fr.kind.copy(), id=fr.id.copy(), dt=fr.dt,
+                          a_star_max=float(fr.extra.get("a_star_max", 0.0)),
+                          a_star=fr.a_star.copy())
+            bodies_state = fr.bodies or None
+            sim_dt0 = float(fr.extra.get("dt0", 0.0)) or None
+            writer.truncate_log(fr.step)
+    try:
+        sim = Simulation(cfg, der, setup, writer=writer, state=state, bodies_state=bodies_state)
+        if sim_dt0:
+            sim.dt0 = sim_dt0
+        status, message = sim.run(progress=progress)
+    except BaseException as e:
+        if writer is not None:
+            writer.finish("failed", f"{type(e).__name__}: {e}")
+        raise
+    if writer is not None:
+        writer.finish(status, message)
+    return status, message, sim
+
+
+def exit_code(status):
+    return {"ok": EXIT_OK, "unstable": EXIT_UNSTABLE, "failed": EXIT_FAILED}[status]

@@ -1,0 +1,54 @@
+"""Derived quantities, computed once per run from a resolved config.
+
+Particle volume V = Δx^d, mass m = ρ V, h = h_ratio·Δx, ε = eps_factor·h,
+s_ll from σ (Eqs. 20–21), s_ls from θ (Eq. 24), the virial pressure (Eqs. 22–23),
+and the viscous Δt limit of Eq. 10.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import capillary
+
+
+@dataclass(frozen=True)
+class Derived:
+    dim: int
+    dx: float
+    h: float
+    V: float
+    m: float
+    rho: float
+    mu: float
+    eps: float
+    sigma: float
+    s_ll: float
+    s_ls: float
+    p_virial: float
+    g: np.ndarray
+    dt_visc: float
+
+    def as_dict(self):
+        d = dict(self.__dict__)
+        d["g"] = list(map(float, self.g))
+        return d
+
+
+def derive(cfg) -> Derived:
+    dim = cfg["dim"]
+    dx = cfg["numerics.dx"]
+    h = cfg["numerics.h_ratio"] * dx
+    V = dx ** dim
+    rho = cfg["fluid.rho"]
+    mu = cfg["fluid.mu"]
+    sigma = cfg["fluid.sigma"]
+    s_ll = capillary.strength_from_sigma(sigma, dim, dx, h) if sigma > 0 else 0.0
+    s_ls = capillary.solid_strength(s_ll, cfg["wall.contact_angle_deg"]) if sigma > 0 else 0.0
+    p_v = capillary.virial_pressure(s_ll, dim, dx, h) if sigma > 0 else 0.0
+    dt_visc = 0.25 * rho * h * h / (9.0 * mu) if mu > 0 else math.inf
+    return Derived(dim=dim, dx=dx, h=h, V=V, m=rho * V, rho=rho, mu=mu,
+                   eps=cfg["numerics.eps_factor"] * h, sigma=sigma, s_ll=s_ll, s_ls=s_ls,
+                   p_virial=p_v, g=np.asarray(cfg["gravity"], dtype=np.float64), dt_visc=dt_visc)
