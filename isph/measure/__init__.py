@@ -1,0 +1,17 @@
+"""Metrics computed from run files: ``isph measure METRIC FILE``.
+
+Each metric is a function ``f(path) -> dict`` of plain numbers/lists (JSON-able),
+registered in :data:`METRICS`.  The array-level functions live in the submodules.
+"""
+from . import core as _core
+
+METRICS = {
+    "ellipse": _core.measure_ellipse,
+    "hydrostatic": _core.measure_hydrostatic,
+    "rest": _core.measure_rest,
+    "status": _core.measure_status,
+}
+
+
+def register(name, fn):
+    METRICS[name] = fn

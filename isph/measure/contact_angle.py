@@ -10,8 +10,19 @@ on a flat wall at height ``wall_level`` (the last coordinate is vertical):
   above 2Δx over the wall, θ from the cap geometry.  Global: it assumes the drop is a
   spherical cap (Bond number ≪ 1, at rest).
 
-Only liquid particles are passed in; the kernel sums see no wall particles, so the liquid
-row on the wall is "surface" too and is excluded by height (``wall_band``).
+Only liquid particles are passed in.  For the contact angle the kernel sum of a lattice
+wall filling the half-space below ``wall_level`` is added (:func:`wall_kernel_sum`), as if
+wall particles were present; otherwise the liquid row on the wall would count as free
+surface, and the six particles nearest the contact point would partly lie along the wall.
+
+Discretisation errors (measured on synthetic drops, see tests/test_measure_contact.py):
+
+* the paper's line is exact when the surface particles near the contact point are
+  collinear; on a lattice-filled (staircase) surface the six points span ≈ 5Δx and a
+  one-Δx step tilts the line by up to atan(1/5) ≈ 11°, independent of the drop size;
+  and on a curved cap the line follows the tangent at the middle of the fitted arc,
+  s̄ ≈ 3Δx from the contact line, so it reads low by ≈ s̄/R rad (≈ 5° for R = 36Δx).
+* the cap fit averages over the whole surface: errors ≈ 0.5Δx/(R sin θ) rad or less.
 """
 from __future__ import annotations
 
@@ -160,6 +171,16 @@ def _check_wall_inputs(x_liquid, wall_level, dx, h):
     return x, wall, dx, h, z
 
 
+def _surface_mask(surface, x, dx, h, threshold, wall):
+    if surface is None:
+        return surface_particles(x, dx, h, threshold, wall_level=wall)
+    m = np.asarray(surface)
+    if m.dtype != bool or m.shape != (x.shape[0],):
+        raise ValueError(f"surface must be a boolean mask of shape ({x.shape[0]},), got "
+                         f"{m.dtype} {m.shape}")
+    return m
+
+
 def _line_direction(p, origin):
     """Unit direction of the total-least-squares line through p, pointing away from origin."""
     c = p.mean(axis=0)
@@ -176,14 +197,14 @@ def _angle_deg(d_in_liquid, d_up):
 
 
 def contact_angle_paper(x_liquid, wall_level, dx, h, side="both", *, n_fit=6, threshold=None,
-                        wall_band=1.0):
+                        wall_band=1.0, surface=None):
     """Contact angle by the paper's method (§3.2) [degrees].
 
-    1. Free-surface particles by :func:`surface_particles` (``threshold``); those within
-       ``wall_band``·Δx of the wall (the liquid row on the wall, "surface" only because no
-       wall particles are passed in) are dropped.
-    2. Contact point, where the free surface meets the wall plane:
-       2D — the ends of the liquid row on the wall, x_min − Δx/2 and x_max + Δx/2;
+    1. Free-surface particles by :func:`surface_particles` (``threshold``) with the
+       wall's kernel sum added (``wall_level``), or the given ``surface`` mask.
+    2. Contact point, where the free surface meets the wall plane; the wall row is the
+       liquid within ``wall_band``·Δx of the wall:
+       2D — the ends of the wall row, x_min − Δx/2 and x_max + Δx/2;
        3D — the ring of radius r_c = Δx √(n_wall/π) (area of the n_wall particles in the
        wall row, one per Δx²) about the drop's vertical axis through its centroid.
     3. The ``n_fit`` = 6 surface particles closest to the contact point (3D: in the r–z
@@ -201,7 +222,9 @@ def contact_angle_paper(x_liquid, wall_level, dx, h, side="both", *, n_fit=6, th
     side : 'both' | 'left' | 'right' — 2D: which contact point(s); 3D: only 'both'
     n_fit : int ≥ 2, particles per line fit (paper: 6)
     threshold : surface threshold (see :func:`surface_particles`)
-    wall_band : float, height above the wall (in Δx) of the excluded wall row
+    wall_band : float, thickness (in Δx) of the wall row that locates the contact point
+    surface : (N,) bool array, optional — precomputed free-surface mask (e.g. from
+        ``surface_particles(x, dx, h, wall_level=wall_level)``), to share between calls
 
     Returns
     -------
@@ -219,7 +242,7 @@ def contact_angle_paper(x_liquid, wall_level, dx, h, side="both", *, n_fit=6, th
     if not np.any(on_wall):
         raise ValueError(f"no liquid particle within wall_band*dx = {wall_band * dx} of "
                          "the wall: the drop does not touch it")
-    free = surface_particles(x, dx, h, threshold, wall_level=wall)
+    free = _surface_mask(surface, x, dx, h, threshold, wall)
     if d == 2:
         pts = np.column_stack([x[:, 0], z])[free]
         ends = {"left": (x[on_wall, 0].min() - 0.5 * dx, +1.0),
@@ -290,11 +313,11 @@ def fit_sphere(p):
 
 
 def contact_angle_capfit(x_liquid, wall_level, dx, h, *, min_height=2.0, threshold=None,
-                         surface_offset=0.5):
+                         surface_offset=0.5, surface=None):
     """Contact angle from a circle (2D) / sphere (3D) fitted to the free surface [degrees].
 
-    1. Free-surface particles (:func:`surface_particles`) higher than ``min_height``·Δx
-       over the wall (away from the wall row and from the contact line, where the
+    1. Free-surface particles (:func:`surface_particles` with the wall's kernel sum, or
+       the given ``surface`` mask) higher than ``min_height``·Δx over the wall (away from the wall row and from the contact line, where the
        surface need not be circular).
     2. Circle/sphere fit (:func:`fit_sphere`): centre c, radius R_fit.  The surface
        particles' centres lie about Δx/2 inside the liquid's outline, so the cap radius
@@ -309,7 +332,7 @@ def contact_angle_capfit(x_liquid, wall_level, dx, h, *, min_height=2.0, thresho
     min_height = float(_check_finite(min_height, "min_height"))
     surface_offset = float(_check_finite(surface_offset, "surface_offset"))
     d = x.shape[1]
-    use = surface_particles(x, dx, h, threshold, wall_level=wall) & (z > min_height * dx)
+    use = _surface_mask(surface, x, dx, h, threshold, wall) & (z > min_height * dx)
     if np.count_nonzero(use) < d + 2:
         raise ValueError(f"only {np.count_nonzero(use)} free-surface particles above "
                          f"min_height*dx = {min_height * dx}: cannot fit a cap")
