@@ -124,7 +124,11 @@ class RunFile:
 
     # --- frames -----------------------------------------------------------------
     def n_frames(self):
-        return len(_frame_names(self.f))
+        # counted once from the file, then kept: scanning every frame's attributes on
+        # each call made writing n frames cost O(n²)
+        if getattr(self, "_n_frames", None) is None:
+            self._n_frames = len(_frame_names(self.f))
+        return self._n_frames
 
     def last_frame(self):
         names = _frame_names(self.f)
@@ -149,8 +153,9 @@ class RunFile:
             for k, val in fr.bodies.items():
                 b.create_dataset(k, data=np.asarray(val))
         g.attrs["complete"] = True
+        self._n_frames = self.n_frames() + 1
         self.f.flush()
-        self.write_xdmf()
+        self.write_xdmf(name)
 
     # --- per-step log --------------------------------------------------------------
     def append_log(self, rows: dict):
@@ -189,8 +194,16 @@ class RunFile:
         except Exception:
             pass
 
-    def write_xdmf(self):
-        write_xdmf(self.path, self.f)
+    def write_xdmf(self, new_frame=None):
+        # the <Grid> of every frame is cached: rebuilding them all from the file after
+        # each frame made writing n frames cost O(n²) (10 s of a 13 s run at 165 frames)
+        if getattr(self, "_grids", None) is None or new_frame is None:
+            self._grids = _xdmf_grids(self.path, self.f)
+        else:
+            g = self.f["frames"][new_frame]
+            self._grids.append(_xdmf_grid(self.path.name, new_frame, g["x"].shape[0],
+                                          g.attrs["t"], int(self.f.attrs["dim"])))
+        _xdmf_write(self.path, self._grids)
 
 
 def _read_frame(g):
@@ -223,34 +236,46 @@ def read_config(path):
         return yaml.safe_load(f.attrs["config_yaml"])
 
 
-def write_xdmf(h5path, f):
-    """XDMF 3 sidecar: a temporal collection of Polyvertex grids, one per frame."""
-    h5name = Path(h5path).name
-    dim = int(f.attrs["dim"])
+def _xdmf_grid(h5name, n, N, t, dim):
+    """The XDMF <Grid> of frame ``n`` (N particles at time t)."""
+    base = f"{h5name}:/frames/{n}"
+    geom = "XY" if dim == 2 else "XYZ"
+    return "\n".join([
+        f'<Grid Name="frame{n}" GridType="Uniform">',
+        f'<Time Value="{t:.12g}"/>',
+        f'<Topology TopologyType="Polyvertex" NumberOfElements="{N}"/>',
+        f'<Geometry GeometryType="{geom}"><DataItem Dimensions="{N} {dim}" '
+        f'NumberType="Float" Precision="8" Format="HDF">{base}/x</DataItem></Geometry>',
+        f'<Attribute Name="velocity" AttributeType="Vector" Center="Node">'
+        f'<DataItem Dimensions="{N} {dim}" NumberType="Float" Precision="8" '
+        f'Format="HDF">{base}/v</DataItem></Attribute>',
+        f'<Attribute Name="pressure" AttributeType="Scalar" Center="Node">'
+        f'<DataItem Dimensions="{N}" NumberType="Float" Precision="8" '
+        f'Format="HDF">{base}/p</DataItem></Attribute>',
+        f'<Attribute Name="kind" AttributeType="Scalar" Center="Node">'
+        f'<DataItem Dimensions="{N}" NumberType="Int" Precision="1" '
+        f'Format="HDF">{base}/kind</DataItem></Attribute>',
+        f'<Attribute Name="id" AttributeType="Scalar" Center="Node">'
+        f'<DataItem Dimensions="{N}" NumberType="Int" Precision="8" '
+        f'Format="HDF">{base}/id</DataItem></Attribute>',
+        "</Grid>"])
+
+
+def _xdmf_write(h5path, grids):
     parts = ['<?xml version="1.0" ?>', '<Xdmf Version="3.0">', "<Domain>",
              '<Grid Name="particles" GridType="Collection" CollectionType="Temporal">']
-    for n in _frame_names(f):
-        g = f["frames"][n]
-        N = g["x"].shape[0]
-        base = f"{h5name}:/frames/{n}"
-        geom = "XY" if dim == 2 else "XYZ"
-        parts.append(f'<Grid Name="frame{n}" GridType="Uniform">')
-        parts.append(f'<Time Value="{g.attrs["t"]:.12g}"/>')
-        parts.append(f'<Topology TopologyType="Polyvertex" NumberOfElements="{N}"/>')
-        parts.append(f'<Geometry GeometryType="{geom}"><DataItem Dimensions="{N} {dim}" '
-                     f'NumberType="Float" Precision="8" Format="HDF">{base}/x</DataItem></Geometry>')
-        parts.append(f'<Attribute Name="velocity" AttributeType="Vector" Center="Node">'
-                     f'<DataItem Dimensions="{N} {dim}" NumberType="Float" Precision="8" '
-                     f'Format="HDF">{base}/v</DataItem></Attribute>')
-        parts.append(f'<Attribute Name="pressure" AttributeType="Scalar" Center="Node">'
-                     f'<DataItem Dimensions="{N}" NumberType="Float" Precision="8" '
-                     f'Format="HDF">{base}/p</DataItem></Attribute>')
-        parts.append(f'<Attribute Name="kind" AttributeType="Scalar" Center="Node">'
-                     f'<DataItem Dimensions="{N}" NumberType="Int" Precision="1" '
-                     f'Format="HDF">{base}/kind</DataItem></Attribute>')
-        parts.append(f'<Attribute Name="id" AttributeType="Scalar" Center="Node">'
-                     f'<DataItem Dimensions="{N}" NumberType="Int" Precision="8" '
-                     f'Format="HDF">{base}/id</DataItem></Attribute>')
-        parts.append("</Grid>")
+    parts += grids
     parts += ["</Grid>", "</Domain>", "</Xdmf>"]
     Path(h5path).with_suffix(".xdmf").write_text("\n".join(parts) + "\n")
+
+
+def _xdmf_grids(h5path, f):
+    h5name = Path(h5path).name
+    dim = int(f.attrs["dim"])
+    return [_xdmf_grid(h5name, n, f["frames"][n]["x"].shape[0], f["frames"][n].attrs["t"], dim)
+            for n in _frame_names(f)]
+
+
+def write_xdmf(h5path, f):
+    """XDMF 3 sidecar: a temporal collection of Polyvertex grids, one per frame."""
+    _xdmf_write(h5path, _xdmf_grids(h5path, f))
