@@ -62,7 +62,7 @@ def _wall_table(dim, h_over_dx):
     g = np.arange(-n, n + 1, dtype=float)
     plane = np.stack(np.meshgrid(*[g] * (dim - 1), indexing="ij"), axis=-1).reshape(-1, dim - 1)
     rho2 = np.sum(plane**2, axis=1)
-    zs = np.linspace(-0.5, 2.0 * h_over_dx, 400)
+    zs = -0.5 + np.arange(int(np.ceil((2.0 * h_over_dx + 0.5) * 64)) + 1) / 64.0  # hits z = k + 1/2
     depths = zs[:, None] + np.arange(n + 1)[None, :] + 0.5
     r = np.sqrt(rho2[None, None, :] + depths[:, :, None] ** 2)
     return zs, wendland_c2(r, h_over_dx, dim).sum(axis=(1, 2))
@@ -317,8 +317,9 @@ def contact_angle_capfit(x_liquid, wall_level, dx, h, *, min_height=2.0, thresho
     """Contact angle from a circle (2D) / sphere (3D) fitted to the free surface [degrees].
 
     1. Free-surface particles (:func:`surface_particles` with the wall's kernel sum, or
-       the given ``surface`` mask) higher than ``min_height``·Δx over the wall (away from the wall row and from the contact line, where the
-       surface need not be circular).
+       the given ``surface`` mask) higher than ``min_height``·Δx over the wall (away
+       from the wall row and from the contact line, where the surface need not be
+       circular).
     2. Circle/sphere fit (:func:`fit_sphere`): centre c, radius R_fit.  The surface
        particles' centres lie about Δx/2 inside the liquid's outline, so the cap radius
        is R = R_fit + ``surface_offset``·Δx.

@@ -59,7 +59,8 @@ def _per_particle(value, n, name):
     if a.ndim == 0:
         return np.full(n, float(a))
     if a.shape != (n,):
-        raise ValueError(f"{name} must be a scalar or an (N,) array with N = {n}, got shape {a.shape}")
+        raise ValueError(f"{name} must be a scalar or an (N,) array with N = {n}, "
+                         f"got shape {a.shape}")
     return a
 
 
@@ -107,7 +108,8 @@ def smoothed_velocity(x, v, m, rho, h, dim, box=None, *, shepard=False):
     h = float(_check_positive(h, "h"))
     boxsize, xw = _check_box(box, x)
     if boxsize is not None and np.any(boxsize[boxsize > 0] <= 4.0 * h):
-        raise ValueError(f"periodic box lengths must exceed the kernel diameter 4h = {4 * h}, got {box!r}")
+        raise ValueError(f"periodic box lengths must exceed the kernel diameter 4h = {4 * h}, "
+                         f"got {box!r}")
     ubar = np.zeros_like(v)
     wsum = np.zeros(n)
     for i, j, r in kernel_pairs(xw, h, boxsize, vol):
