@@ -4,8 +4,10 @@ Each metric is a function ``f(path) -> dict`` of plain numbers/lists (JSON-able)
 registered in :data:`METRICS`.  The array-level functions live in the submodules.
 """
 from . import core as _core
+from . import crown as _crown
 
 METRICS = {
+    "crown": _crown.measure_crown,
     "ellipse": _core.measure_ellipse,
     "hydrostatic": _core.measure_hydrostatic,
     "rest": _core.measure_rest,

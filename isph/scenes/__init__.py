@@ -10,6 +10,7 @@ import importlib
 SCENES = {
     "elliptical_drop": "isph.scenes.elliptical_drop",
     "hydrostatic_tank": "isph.scenes.hydrostatic_tank",
+    "splash_crown": "isph.scenes.splash_crown",
 }
 
 
