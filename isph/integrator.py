@@ -46,6 +46,16 @@ class Unstable(RuntimeError):
     pass
 
 
+def _fault_injection(n_frames):
+    """Test hook: ISPH_FAULT_KILL_AFTER_FRAME=k SIGKILLs this process once k frames are
+    on disk (used by the restart test to interrupt a run exactly like a killed job)."""
+    import os
+    k = os.environ.get("ISPH_FAULT_KILL_AFTER_FRAME")
+    if k and n_frames >= int(k):
+        import signal
+        os.kill(os.getpid(), signal.SIGKILL)
+
+
 @dataclass
 class State:
     t: float
@@ -326,6 +336,7 @@ class Simulation:
                     self._flush_log()
                     if self.writer is not None:
                         self.writer.write_frame(self.frame())
+                        _fault_injection(self.writer.n_frames())
                     next_out += every
                     self.timings.add("output", t0)
                 prog.update(st, self.ppe.last_iterations)

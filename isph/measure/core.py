@@ -58,7 +58,11 @@ def measure_ellipse(path):
 
 
 def measure_hydrostatic(path):
-    """p(z) against ρg(H − z) in 10 depth bins (last frame); leakage; max speed."""
+    """p(z) against ρg(H − z) in 10 depth bins (last frame); leakage; max speed.
+
+    ``bin_rel_error``: (p̄ − p_exact)/p_exact per bin, the top bin (p → p_o) left out;
+    ``bin_error_over_rho_g_H``: the same difference over the bottom pressure ρgH.
+    """
     cfg = read_config(path)
     fr = _frames(path)[-1]
     f = fr.kind == FLUID
@@ -72,12 +76,15 @@ def measure_hydrostatic(path):
     bins = np.linspace(0, H, 11)
     idx = np.digitize(z, bins)
     # compare bin means away from the free surface (top bin: p → p_o, relative error undefined)
-    rel = []
+    rel, nrm = [], []
     for i in range(1, 10):
         sel = idx == i
         if np.any(sel):
             rel.append(float((p[sel].mean() - ex[sel].mean()) / ex[sel].mean()))
+            nrm.append(float((p[sel].mean() - ex[sel].mean()) / (rho * g * H)))
     return {"t": fr.t, "bin_rel_error": rel, "max_rel_error": float(np.max(np.abs(rel))),
+            "bin_error_over_rho_g_H": nrm,
+            "max_error_over_rho_g_H": float(np.max(np.abs(nrm))),
             "rms_rel_error_particles": float(np.sqrt(np.mean(((p - ex) / (rho * g * H)) ** 2))),
             "leaked": int(np.sum(z < 0)), "max_speed": float(np.abs(fr.v[f]).max()),
             **measure_status(path)}

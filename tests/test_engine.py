@@ -1,0 +1,83 @@
+"""Engine validations without surface tension (REFERENCES.md), at CI size.
+
+Each tolerance is the measured value at this resolution with a margin, and the
+resolution is one where the measured error already meets (or, for the hydrostatic
+tank, approaches at first order) the issue's target; the pipeline runs the finer ones.
+"""
+import numpy as np
+import pytest
+
+from isph import config
+from isph.measure import core as metrics
+from isph.run import run
+
+
+def _run(scene, tmp_h5, **over):
+    cfg = config.resolve({"scene": scene}, over)
+    status, msg, sim = run(cfg, out=tmp_h5, progress=False)
+    return status, msg, sim
+
+
+def test_elliptical_drop(tmp_h5):
+    """Monaghan's drop, R/Δx = 20, h/Δx = 3.  Measured: b +0.09 % (moments),
+    a −0.68 % (extent), centre pressure +1.8 %.  Targets: 1 % and 5 %."""
+    status, msg, _ = _run("elliptical_drop", tmp_h5, **{"numerics.dx": 0.05, "numerics.h_ratio": 3.0})
+    assert status == "ok", msg
+    m = metrics.measure_ellipse(tmp_h5)
+    assert m["t"] == pytest.approx(0.0075)
+    assert abs(m["b_error"]) < 0.01
+    assert abs(m["a_error"]) < 0.01
+    assert abs(m["p_centre_error"]) < 0.05
+    assert m["ppe_residual_max"] < 1e-8
+
+
+@pytest.mark.slow
+def test_hydrostatic_tank_2d(tmp_h5):
+    """H/Δx = 20, h/Δx = 2, settled 1 s with μ = 0.5 Pa s.
+
+    Measured (bins of H/10): error over ρgH 1.58 % in the bottom bin, 0.2–0.5 %
+    elsewhere; relative to the local ρg(H − z) 0.35–1.0 % in bins 2–8.  The error is
+    first order in Δx/H (bottom bin 0.50 % at H/Δx = 40 after 3 s, which meets the 1 %
+    target — run by the pipeline; too slow for CI).  Asserted with a small margin."""
+    status, msg, _ = _run("hydrostatic_tank", tmp_h5, **{
+        "gravity": [0.0, -9.81], "numerics.t_end": 1.0, "fluid.mu": 0.5})
+    assert status == "ok", msg
+    m = metrics.measure_hydrostatic(tmp_h5)
+    assert m["leaked"] == 0
+    assert m["max_error_over_rho_g_H"] < 0.02, m["bin_error_over_rho_g_H"]
+    assert np.max(np.abs(m["bin_rel_error"][1:8])) < 0.012, m["bin_rel_error"]
+    assert m["max_speed"] < 0.01
+
+
+@pytest.mark.slow
+def test_hydrostatic_tank_3d(tmp_h5):
+    status, msg, _ = _run("hydrostatic_tank", tmp_h5, **{
+        "dim": 3, "gravity": [0.0, 0.0, -9.81], "numerics.dx": 0.01, "geometry.width": 0.06,
+        "geometry.depth": 0.1, "numerics.h_ratio": 1.5, "numerics.t_end": 0.5,
+        "fluid.mu": 0.5, "output.every": 0.25})
+    assert status == "ok", msg
+    m = metrics.measure_hydrostatic(tmp_h5)
+    # coarse 3D (H/Δx = 10, h/Δx = 1.5): measured max error over ρgH 3.08 % (bottom
+    # bin), 0.6–1.0 % above it; relative error in bins 2–8 ≤ 2.07 %
+    assert m["leaked"] == 0
+    assert m["max_error_over_rho_g_H"] < 0.035, m["bin_error_over_rho_g_H"]
+    assert np.max(np.abs(m["bin_rel_error"][1:8])) < 0.025, m["bin_rel_error"]
+
+
+def test_fluid_at_rest_stays_at_rest(tmp_h5):
+    """Lattice fluid in a periodic box without gravity or free surface: the PPE
+    source is zero to round-off, so speeds stay at round-off level (< 1e-12 m/s)."""
+    status, msg, _ = _run("hydrostatic_tank", tmp_h5, **{
+        "geometry.periodic_x": True, "numerics.t_end": 0.2, "output.every": 0.05,
+        "numerics.dt_max": 0.005})
+    assert status == "ok", msg
+    assert metrics.measure_rest(tmp_h5)["max_speed"] < 1e-12
+
+
+def test_unstable_run_is_recorded_not_raised(tmp_h5):
+    """Δt 40× the Eq. 10 limit: the run must end with a recorded status."""
+    status, msg, _ = _run("elliptical_drop", tmp_h5, **{
+        "numerics.dx": 0.1, "numerics.dt_safety": 40.0, "numerics.h_ratio": 2.0})
+    assert status in ("unstable", "failed")
+    m = metrics.measure_status(tmp_h5)
+    assert m["status"] == status and m["message"] == msg and msg

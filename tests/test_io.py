@@ -1,0 +1,83 @@
+"""Run-file structure, XDMF sidecar, interrupted runs, and bitwise restart."""
+import os
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+from isph.io import FORMAT_VERSION, read_frames, read_meta
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENE = str(ROOT / "config/scenes/elliptical_drop.yaml")
+SETS = ["--set", "numerics.dx=0.1", "--set", "numerics.h_ratio=2.0", "--set",
+        "output.every=0.0015"]
+
+
+def _isph(args, env=None):
+    e = dict(os.environ, NUMBA_NUM_THREADS="1", HDF5_USE_FILE_LOCKING="FALSE")
+    e.update(env or {})
+    return subprocess.run([sys.executable, "-m", "isph.cli", *args], capture_output=True,
+                          text=True, env=e, timeout=600)
+
+
+def test_structure_and_xdmf(tmp_path):
+    out = tmp_path / "r.h5"
+    r = _isph(["run", SCENE, *SETS, "-o", str(out), "-q"])
+    assert r.returncode == 0, r.stderr
+    meta = read_meta(out)
+    assert meta["status"] == "ok" and meta["format"] == "isph-run"
+    assert meta["format_version"] == FORMAT_VERSION
+    assert "numerics" in meta["config_yaml"] and meta["git_revision"]
+    frames = list(read_frames(out))
+    assert len(frames) == meta["n_frames"] == 6  # t = 0, 0.0015, …, 0.0075
+    for fr in frames:
+        n = len(fr.p)
+        assert fr.x.shape == (n, 2) and fr.v.shape == (n, 2) and fr.kind.shape == (n,)
+    assert [fr.t for fr in frames] == pytest.approx([0, 0.0015, 0.003, 0.0045, 0.006, 0.0075])
+    assert len(meta["log"]["ppe_iterations"]) == frames[-1].step
+    root = ET.parse(out.with_suffix(".xdmf")).getroot()
+    grids = root.findall(".//Grid[@GridType='Uniform']")
+    assert len(grids) == 6
+    ref = grids[-1].find("Geometry/DataItem").text
+    fname, path = ref.split(":")
+    assert fname == out.name
+    with h5py.File(out) as f:
+        assert f[path].shape == frames[-1].x.shape
+
+
+def test_killed_run_does_not_look_complete_and_resumes_bitwise(tmp_path):
+    full = tmp_path / "full.h5"
+    part = tmp_path / "part.h5"
+    r = _isph(["run", SCENE, *SETS, "-o", str(full), "-q"])
+    assert r.returncode == 0, r.stderr
+    r = _isph(["run", SCENE, *SETS, "-o", str(part), "-q"],
+              env={"ISPH_FAULT_KILL_AFTER_FRAME": "3"})
+    assert r.returncode == -9  # SIGKILL
+    meta = read_meta(part)
+    assert meta["status"] == "running" and meta["n_frames"] == 3
+    r = _isph(["run", SCENE, *SETS, "-o", str(part), "-q", "--resume"])
+    assert r.returncode == 0, r.stderr
+    a = list(read_frames(full))
+    b = list(read_frames(part))
+    assert len(a) == len(b)
+    for fa, fb in zip(a, b):
+        assert fa.step == fb.step and fa.t == fb.t
+        for k in ("x", "v", "p", "a"):
+            assert np.array_equal(getattr(fa, k), getattr(fb, k)), k  # bitwise
+    la, lb = read_meta(full)["log"], read_meta(part)["log"]
+    assert np.array_equal(la["step"], lb["step"]) and np.array_equal(la["t"], lb["t"])
+
+
+def test_resume_refuses_other_config(tmp_path):
+    out = tmp_path / "r.h5"
+    assert _isph(["run", SCENE, *SETS, "-o", str(out), "-q"]).returncode == 0
+    r = _isph(["run", SCENE, *SETS, "--set", "numerics.h_ratio=2.5", "-o", str(out), "-q",
+               "--resume"])
+    assert r.returncode == 5 and "different config" in r.stderr
+    hs = str(ROOT / "config/scenes/hydrostatic_tank.yaml")
+    r = _isph(["run", hs, "-o", str(out), "-q", "--resume"])
+    assert r.returncode == 5 and "scene" in r.stderr

@@ -1,0 +1,98 @@
+"""PPE operator (Eqs. 5–7): completion factor, matrix properties, manufactured solution."""
+import numpy as np
+import pytest
+import scipy.sparse.linalg as spla
+
+from isph.neighbors import Box, build_neighbors
+from isph.pressure import PPE, PressureSolveError, kappa, lattice_offsets
+from isph.scenes.base import centred_lattice
+
+
+def _disc(dim, R, dx, hr, **kw):
+    x = centred_lattice(R, dx, dim)
+    x = x[(x ** 2).sum(1) < R * R]
+    n = len(x)
+    h = hr * dx
+    box = Box([-2 * R] * dim, [2 * R] * dim, [False] * dim, dim)
+    ip, ind = build_neighbors(x, np.ones(n, bool), box, 2 * h)
+    ppe = PPE(dim, dx, h, 1.0, 0.01 * h, tol=1e-12, **kw)
+    ppe.assemble(x, np.zeros_like(x), np.zeros(n, np.int8), n, ip, ind, box.lengths,
+                 np.zeros_like(x), 1.0)
+    return x, ppe
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_kappa_is_full_lattice_row_sum(dim):
+    # interior lattice particles have no deficiency: D = κ − Σ c = 0 to round-off
+    x, ppe = _disc(dim, 1.0, 0.1 if dim == 2 else 0.2, 2.0)
+    r = np.sqrt((x ** 2).sum(1))
+    interior = r < 1.0 - 4.0 * ppe.h
+    assert interior.sum() > 0
+    assert np.abs(ppe.deficiency[interior]).max() < 1e-10 * abs(ppe.kappa)
+    # and surface particles are deficient (couple to p_o)
+    assert ppe.deficiency[r > 1.0 - ppe.dx].max() < -0.2 * abs(ppe.kappa)
+
+
+def test_kappa_scaling():
+    # κ ∝ 1/(ρ dx²) at fixed h/dx (dimensional analysis)
+    k1 = kappa(2, 1.0, 3.0, 1.0, 0.03)
+    k2 = kappa(2, 0.5, 1.5, 2.0, 0.015)
+    assert k2 == pytest.approx(k1 * 4 / 2, rel=1e-12)
+    assert len(lattice_offsets(2, 1.0, 1.0)) == 12  # r < 2: 4 + 4 + 4 neighbours
+
+
+@pytest.mark.parametrize("clip", [True, False])
+def test_matrix_symmetric_positive_definite(clip):
+    rng = np.random.default_rng(0)
+    x, ppe = _disc(2, 1.0, 0.1, 2.5, clip=clip)
+    A = ppe.matrix()
+    assert abs(A - A.T).max() < 1e-10 * abs(A).max()
+    lam = spla.eigsh(A, k=1, which="SA", return_eigenvectors=False)[0]
+    assert lam > 0
+
+
+def _mms_error(dim, dx, hr):
+    x, ppe = _disc(dim, 1.0, dx, hr)
+    ppe.rhs[:] = -1.0  # A = −L, so L(p) = ∇·(∇p/ρ) = 1
+    p = ppe.solve(np.zeros(len(x)))
+    pex = ((x ** 2).sum(1) - 1.0) / (2 * dim)  # p = (r² − R²)/(2d), p(R) = p_o = 0
+    return np.abs(p - pex).max() / np.abs(pex).max()
+
+
+def test_manufactured_poisson_disc_converges():
+    """Uniform source in a disc with the κ free surface: exact p is quadratic in r.
+
+    Measured (h/Δx = 3): error 0.268, 0.128, 0.059 at R/Δx = 10, 20, 40, i.e. first
+    order — the p_o ghosts sit up to 2h outside the surface, an O(h/R) error inherent
+    to the model.  The test demands order ≥ 0.9 and the R/Δx = 40 error ≤ 0.065.
+    """
+    e = [_mms_error(2, dx, 3.0) for dx in (0.1, 0.05, 0.025)]
+    order = np.log2(np.array(e[:-1]) / np.array(e[1:]))
+    assert np.all(order > 0.9), (e, order)
+    assert e[-1] < 0.065, e
+
+
+def test_manufactured_poisson_ball_3d():
+    # measured 0.180, 0.086 at R/Δx = 10, 20 (h/Δx = 2)
+    e = [_mms_error(3, dx, 2.0) for dx in (0.1, 0.05)]
+    assert np.log2(e[0] / e[1]) > 0.9, e
+    assert e[1] < 0.095, e
+
+
+def test_solvers_agree():
+    x, ppe = _disc(2, 1.0, 0.1, 2.5)
+    ppe.rhs[:] = -1.0
+    p_cg = ppe.solve(np.zeros(len(x)))
+    for solver, pre in [("scipy-cg", "jacobi"), ("scipy-bicgstab", "jacobi"), ("scipy-cg", "amg")]:
+        ppe.solver, ppe.preconditioner = solver, pre
+        p = ppe.solve(np.zeros(len(x)))
+        assert np.abs(p - p_cg).max() < 1e-8 * np.abs(p_cg).max()
+
+
+def test_failed_solve_raises_with_residual():
+    x, ppe = _disc(2, 1.0, 0.1, 2.5)
+    ppe.rhs[:] = -1.0
+    ppe.maxiter = 2
+    with pytest.raises(PressureSolveError, match="residual") as ei:
+        ppe.solve(np.zeros(len(x)))
+    assert ei.value.residual > ppe.tol and ei.value.iterations == 2
