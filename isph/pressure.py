@@ -175,84 +175,94 @@ def _matvec(diag, coef, indptr, indices, nf, xv, y):
         y[i] = s
 
 
-@pnjit
-def _dot(a, b):
-    s = 0.0
-    for i in prange(a.shape[0]):
-        s += a[i] * b[i]
-    return s
-
-
-@pnjit
-def _axpy_update(xv, r, p, q, alpha):
-    for i in prange(xv.shape[0]):
-        xv[i] += alpha * p[i]
-        r[i] -= alpha * q[i]
-
-
-@pnjit
-def _precond(r, dinv, z):
-    for i in prange(r.shape[0]):
-        z[i] = dinv[i] * r[i]
-
-
-@pnjit
-def _pupdate(z, p, beta):
-    for i in prange(z.shape[0]):
-        p[i] = z[i] + beta * p[i]
-
-
-@njit
-def _pcg(diag, coef, indptr, indices, nf, b, xv, tol, maxiter, project_mean):
+def _pcg_impl(diag, coef, indptr, indices, nf, b, xv, tol, maxiter, project_mean):
+    """Jacobi-preconditioned CG.  Three parallel regions per iteration (mat-vec with
+    p·q; update with ‖r‖² and r·z; search direction), each writing only its own rows;
+    the reductions are prange sums.  Returns (iterations, relative residual);
+    iterations < 0 flags a breakdown (pᵀAp ≤ 0)."""
     n = nf
     dinv = np.empty(n)
-    for i in range(n):
-        dinv[i] = 1.0 / diag[i] if diag[i] != 0.0 else 1.0
     r = np.empty(n)
     q = np.empty(n)
-    z = np.empty(n)
     p = np.empty(n)
+    mb = 0.0
     if project_mean:
-        mb = b.mean()
         for i in range(n):
-            b[i] -= mb
-    bnorm = math.sqrt(_dot(b, b))
+            mb += b[i]
+        mb /= n
+    bb = 0.0
+    for i in prange(n):
+        b[i] -= mb
+        dinv[i] = 1.0 / diag[i] if diag[i] != 0.0 else 1.0
+        bb += b[i] * b[i]
+    bnorm = math.sqrt(bb)
     if bnorm == 0.0:
         for i in range(n):
             xv[i] = 0.0
         return 0, 0.0
-    _matvec(diag, coef, indptr, indices, nf, xv, q)
-    for i in range(n):
-        r[i] = b[i] - q[i]
-    res = math.sqrt(_dot(r, r)) / bnorm
+    # r = b − A x
+    rr = 0.0
+    for i in prange(n):
+        s = diag[i] * xv[i]
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            if j < nf:
+                s += coef[k] * xv[j]
+        r[i] = b[i] - s
+        rr += r[i] * r[i]
+    res = math.sqrt(rr) / bnorm
     if res < tol:
         return 0, res
-    _precond(r, dinv, z)
-    for i in range(n):
-        p[i] = z[i]
-    rz = _dot(r, z)
+    rz = 0.0
+    for i in prange(n):
+        p[i] = dinv[i] * r[i]
+        rz += r[i] * p[i]
     it = 0
     while it < maxiter:
         it += 1
-        _matvec(diag, coef, indptr, indices, nf, p, q)
-        pq = _dot(p, q)
+        pq = 0.0
+        for i in prange(n):
+            s = diag[i] * p[i]
+            for k in range(indptr[i], indptr[i + 1]):
+                j = indices[k]
+                if j < nf:
+                    s += coef[k] * p[j]
+            q[i] = s
+            pq += p[i] * s
         if pq <= 0.0:
             return -it, res  # breakdown: A not positive definite along p
         alpha = rz / pq
-        _axpy_update(xv, r, p, q, alpha)
+        mr = 0.0
         if project_mean:
-            mr = r.mean()
             for i in range(n):
-                r[i] -= mr
-        res = math.sqrt(_dot(r, r)) / bnorm
+                mr += r[i] - alpha * q[i]
+            mr /= n
+        rr = 0.0
+        rz_new = 0.0
+        for i in prange(n):
+            xv[i] += alpha * p[i]
+            ri = r[i] - alpha * q[i] - mr
+            r[i] = ri
+            rr += ri * ri
+            rz_new += ri * dinv[i] * ri
+        res = math.sqrt(rr) / bnorm
         if res < tol:
             return it, res
-        _precond(r, dinv, z)
-        rz_new = _dot(r, z)
         beta = rz_new / rz
         rz = rz_new
-        _pupdate(z, p, beta)
+        for i in prange(n):
+            p[i] = dinv[i] * r[i] + beta * p[i]
     return it, res
+
+
+_pcg_parallel = pnjit(_pcg_impl)
+_pcg_serial = njit(_pcg_impl)
+SERIAL_NNZ = 200_000  # below this many matrix entries a serial solve beats thread wake-ups
+
+
+def _pcg(diag, coef, indptr, indices, nf, b, xv, tol, maxiter, project_mean):
+    fn = _pcg_serial if indptr[nf] < SERIAL_NNZ else _pcg_parallel
+    return fn(diag, coef, indptr, indices, nf, b, xv, tol, maxiter, project_mean)
 
 
 class PPE:

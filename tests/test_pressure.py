@@ -24,7 +24,7 @@ def _disc(dim, R, dx, hr, **kw):
 @pytest.mark.parametrize("dim", [2, 3])
 def test_kappa_is_full_lattice_row_sum(dim):
     # interior lattice particles have no deficiency: D = κ − Σ c = 0 to round-off
-    x, ppe = _disc(dim, 1.0, 0.1 if dim == 2 else 0.2, 2.0)
+    x, ppe = _disc(dim, 1.0, 0.1 if dim == 2 else 0.08, 2.0)
     r = np.sqrt((x ** 2).sum(1))
     interior = r < 1.0 - 4.0 * ppe.h
     assert interior.sum() > 0
@@ -38,7 +38,7 @@ def test_kappa_scaling():
     k1 = kappa(2, 1.0, 3.0, 1.0, 0.03)
     k2 = kappa(2, 0.5, 1.5, 2.0, 0.015)
     assert k2 == pytest.approx(k1 * 4 / 2, rel=1e-12)
-    assert len(lattice_offsets(2, 1.0, 1.0)) == 12  # r < 2: 4 + 4 + 4 neighbours
+    assert len(lattice_offsets(2, 1.0, 1.0)) == 8  # r < 2h = 2: 4 at Δx, 4 at √2 Δx
 
 
 @pytest.mark.parametrize("clip", [True, False])
