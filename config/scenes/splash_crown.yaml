@@ -8,14 +8,14 @@
 # paper.  ρ = 985 kg/m³ is the density implied by BOTH of the paper's Weber numbers
 # (We_drop = ρV²D/σ = 273 and We_film = ρV²h_f/σ = 36.5 each give ρ ≈ 985); whole milk is
 # ≈ 1030 kg/m³ (We = 286) — set fluid.rho: 1030.0 for that.  μ = 2 mPa·s (milk), Re ≈ 2660.
-# Trough side L = 12 mm = 4 D (not given in the paper): the crown base (r_b ≈ 0.8 D √t̂)
-# stays inside L/2 up to t̂ ≈ 5.  t_end = 6 ms (t̂ = 3.6).
+# Trough side L = 15 mm = 5 D (not given in the paper): the crown base (r_b ≈ 1.25 D √t̂ in
+# the coarse runs) stays 1 mm inside L/2 up to t_end = 4.5 ms (t̂ = 2.7).
 scene: splash_crown
 dim: 3
 numerics:
   dx: 5.0e-5           # m  (paper: 0.05 mm)
   h_ratio: 3.0         # h/dx (paper: 3.0)
-  t_end: 6.0e-3        # s
+  t_end: 4.5e-3        # s
 fluid:
   rho: 985.0           # kg/m^3 (see above)
   mu: 2.0e-3           # Pa s
@@ -26,8 +26,8 @@ gravity: [0.0, 0.0, -9.81]
 geometry:
   drop_diameter: 3.0e-3     # m
   film_thickness: 4.0e-4    # m
-  trough_width: 1.2e-2      # m
+  trough_width: 1.5e-2      # m
 initial:
   impact_velocity: 1.8      # m/s
 output:
-  every: 2.5e-4             # s (25 frames)
+  every: 2.5e-4             # s (18 frames)

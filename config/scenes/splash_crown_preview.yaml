@@ -1,8 +1,9 @@
 # Splash crown, preview: the paper's drop, film, speed and liquid (see splash_crown.yaml) at a
 # resolution a 2-core machine runs in under an hour on one thread.
 #   dx = 0.1 mm (paper 0.05): D = 30 dx, film = 4 layers; h/dx = 2 (paper 3) -> ~270
-#   neighbours a particle instead of ~900, 4 wall layers; L = 8 mm (2.67 D); t_end = 3 ms
-#   (t̂ = 1.8); PPE tolerance 1e-6 (default 1e-8).  About 65,500 particles (40,000 fluid).
+#   neighbours a particle instead of ~900, 4 wall layers; L = 9 mm (3 D); t_end = 2 ms
+#   (t̂ = 1.2: the crown base, r_b ≈ 1.25 D √t̂, is then ~0.5 mm from the film wave of its
+#   periodic images); PPE tolerance 1e-6 (default 1e-8).  79,128 particles (46,728 fluid).
 # What it can show: the ejecta sheet, the crown wall and the growth of its base radius
 # r_b(t) (inertial, resolved by ~4 particles across the film); the trajectories of film
 # particles.  What it cannot: the fingers — the crown sheet is 1–2 particles thick and the
@@ -14,7 +15,7 @@ dim: 3
 numerics:
   dx: 1.0e-4           # m
   h_ratio: 2.0         # h/dx
-  t_end: 3.0e-3        # s
+  t_end: 2.0e-3        # s
   ppe_tol: 1.0e-6
 fluid:
   rho: 985.0           # kg/m^3
@@ -24,8 +25,8 @@ gravity: [0.0, 0.0, -9.81]
 geometry:
   drop_diameter: 3.0e-3
   film_thickness: 4.0e-4
-  trough_width: 8.0e-3
+  trough_width: 9.0e-3
 initial:
   impact_velocity: 1.8
 output:
-  every: 1.25e-4       # s (25 frames)
+  every: 1.0e-4        # s (20 frames)

@@ -27,6 +27,8 @@ vertical line through ``centre`` = (x_c, y_c).  Along periodic horizontal axes (
 * :func:`pick_surface_particles`, :func:`trajectory` — material points of the initial
   film surface and their radial, azimuthal and vertical displacement (Fig. 14).
 * :func:`surface_mask` — free-surface particles by neighbour deficiency (Fig. 12 arrows).
+* :func:`run_speed`, :func:`project_run` — particle-steps/s of a run and the projected
+  cost (steps, wall time, memory) of the paper-resolution run.
 
 :func:`measure_crown` applies them to a run file (``isph measure crown FILE``); the
 ``plot_*`` functions draw Figs. 11–14 (matplotlib imported on use).
@@ -312,10 +314,11 @@ def trajectory(xs, centre, period=None):
     return {"r": r, "theta": th, "z": z, "dr": r - r[0], "dtheta": th - th[0], "dz": z - z[0]}
 
 
-def surface_mask(x, dx, evaluate=None, period=None, radius=2.5, fraction=0.75):
+def surface_mask(x, dx, evaluate=None, period=None, radius=math.sqrt(7.0), fraction=0.75):
     """Free-surface particles: fewer than ``fraction`` × the full-lattice number of
     neighbours within ``radius``·Δx (all particles counted, walls included, so the film
-    bottom is not a surface).  ``evaluate``: boolean mask of the particles to classify
+    bottom is not a surface).  The default radius √7 Δx lies midway between two shells
+    of the cubic lattice (√6 and √8), so a mildly strained lattice keeps its count.  ``evaluate``: boolean mask of the particles to classify
     (default all); ``period``: L of the periodic x and y axes.  Returns a bool array."""
     from scipy.spatial import cKDTree
 
@@ -416,16 +419,32 @@ def _nan_to_none(o):
     return o
 
 
+def _fit_window(t_hat, y, L, fit_range, t_min=0.1):
+    """Default fit window: from t̂ = t_min (or the first defined value) to the frame of
+    the largest radius while it stays below 0.45 L (then the crown meets the film wave
+    of its periodic images)."""
+    if fit_range is not None:
+        return fit_range
+    ok = np.isfinite(y) & (t_hat >= t_min) & (y < 0.45 * L)
+    if ok.sum() < 4:
+        raise ValueError(f"radius defined at {int(ok.sum())} usable frame(s), fewer than 4")
+    k = int(np.argmax(np.where(ok, y, -np.inf)))
+    return float(t_hat[ok].min()), float(t_hat[k])
+
+
 def measure_crown(path, plane_angle=0.0, base_height=1.5, tracked_radii=(0.6, 0.9),
-                  fit_range=None, every=1):
+                  fit_range=None, min_points=5, every=1):
     """Crown metrics of a splash_crown run file (``isph measure crown FILE``).
 
     base_height: base level z_b in film thicknesses above the wall (1.5: half a film
     thickness above the undisturbed surface); tracked_radii: initial radii of the two
     material points of Fig. 14, in drop diameters, on the θ = plane_angle ray;
-    fit_range: (t̂_min, t̂_max) of the power-law fit (default: every frame where r_mean
-    is defined and the base still expands, i.e. up to the largest r_mean).
-    Returns a JSON-able dict (NaN → null)."""
+    fit_range: (t̂_min, t̂_max) of the power-law fits (default :func:`_fit_window`:
+    t̂ ≥ 0.1 up to the largest radius below 0.45 L).  Each of r_mean, r_out and r_in is
+    fitted over the frames where it is defined (``fits``); the headline ``fit`` is that
+    of r_mean when it has at least ``min_points`` points, else that of r_out (r_in and
+    r_mean need a hollow crown, which forms only once the drop has drained, t̂ ≳ 0.8),
+    and says which in ``fit_on``.  Returns a JSON-able dict (NaN → null)."""
     from ..io import read_config, read_frames
     from ..kinds import FLUID
     from .core import measure_status
@@ -468,25 +487,22 @@ def measure_crown(path, plane_angle=0.0, base_height=1.5, tracked_radii=(0.6, 0.
     if not series["t"]:
         raise ValueError(f"{path} holds no complete frame")
     t_hat = np.array(series["t_hat"])
-    rm = np.array(series["r_mean"]) / D
-    fit = None
-    fit_error = None
-    try:
-        if fit_range is None:
-            ok = np.isfinite(rm)
-            if ok.sum() >= 4:
-                k_max = int(np.nanargmax(np.where(ok, rm, -np.inf)))
-                lo = float(t_hat[ok].min())
-                fit_range = (lo, float(t_hat[k_max]))
-        if fit_range is None:
-            raise ValueError("r_mean defined at fewer than 4 frames: no crown base yet")
-        fit = power_law_fit(t_hat, rm, *fit_range)
-        ro = np.array(series["r_out"]) / D
-        fit["exponent_r_out"] = power_law_fit(t_hat, ro, *fit_range)["exponent"]
-        ri = np.array(series["r_in"]) / D
-        fit["exponent_r_in"] = power_law_fit(t_hat, ri, *fit_range)["exponent"]
-    except ValueError as e:
-        fit_error = str(e)
+    fits, errors = {}, {}
+    for key in ("r_mean", "r_out", "r_in"):
+        y = np.array(series[key], dtype=float)
+        try:
+            fits[key] = power_law_fit(t_hat, y / D, *_fit_window(t_hat, y, L, fit_range))
+        except ValueError as e:
+            errors[key] = str(e)
+    fit_on = "r_mean" if "r_mean" in fits and fits["r_mean"]["n_points"] >= min_points \
+        else ("r_out" if "r_out" in fits else None)
+    fit = dict(fits[fit_on], fit_on=fit_on) if fit_on else None
+    if fit is not None:
+        for key in ("r_mean", "r_out", "r_in"):
+            fit[f"exponent_{key}"] = fits[key]["exponent"] if key in fits else None
+            fit[f"exponent_{key}_stderr"] = fits[key]["exponent_stderr"] if key in fits \
+                else None
+    fit_error = None if fit else "; ".join(f"{k}: {v}" for k, v in errors.items())
     txs = np.array(track_x)  # (T, 2, 3)
     traj = {}
     for k, q in enumerate(tracked_radii):
@@ -495,9 +511,97 @@ def measure_crown(path, plane_angle=0.0, base_height=1.5, tracked_radii=(0.6, 0.
                              "dr": tr["dr"].tolist(), "dtheta": tr["dtheta"].tolist(),
                              "dz": tr["dz"].tolist()}
     out = {"D": D, "V": V, "dx": dx, "trough_width": L, "t0": geo["t0"], "z_base": z_base,
-           "plane_angle": plane_angle, "series": series, "fit": fit, "fit_error": fit_error,
+           "plane_angle": plane_angle, "series": series, "fit": fit, "fits": fits,
+           "fit_error": fit_error,
            "fingers_last": last_fingers, "tracked": traj, **measure_status(path)}
     return _nan_to_none(out)
+
+
+# --------------------------------------------------------------------------------------
+# speed and the cost of the paper run
+# --------------------------------------------------------------------------------------
+
+
+def run_speed(timings, log, n_particles, n_fluid):
+    """Speed of a run from its phase timings [s] (``Simulation.timings.seconds``, also in
+    the JSON that ``isph run`` prints) and its per-step log (``read_meta(...)["log"]``).
+
+    The initial projection (one neighbour build, force and PPE solve before step 1)
+    counts as one step.  Returns steps, wall time (sum of phases) and its fraction per
+    phase, particle-steps/s (all particles and fluid only), and the mean PPE iterations
+    and neighbours (per fluid particle)."""
+    steps = int(log["step"][-1]) if len(log.get("step", [])) else 0
+    wall = float(sum(timings.values()))
+    n_eff = steps + 1
+    return {"steps": steps, "wall_s": wall, "s_per_step": wall / n_eff,
+            "particles": int(n_particles), "fluid_particles": int(n_fluid),
+            "particle_steps_per_s": n_particles * n_eff / wall if wall > 0 else math.nan,
+            "fluid_particle_steps_per_s": n_fluid * n_eff / wall if wall > 0 else math.nan,
+            "phase_fraction": {k: (v / wall if wall > 0 else math.nan)
+                               for k, v in timings.items()},
+            "phase_s_per_step": {k: v / n_eff for k, v in timings.items()},
+            "ppe_iterations_mean": float(np.mean(log["ppe_iterations"])) if steps else math.nan,
+            "neighbours_mean": float(np.mean(log["neighbours_mean"])) if steps else math.nan,
+            "max_speed": float(np.max(log["max_speed"])) if steps else math.nan}
+
+
+def project_run(bench, ref, target, threads=32, efficiency=(0.5, 0.9), rss_bench_mb=None,
+                rss_base_mb=250.0):
+    """Cost of a long run (``target``) from a short run at its resolution (``bench``) and
+    a complete run at another resolution (``ref``, for the time-step history).
+
+    bench: :func:`run_speed` of the short run, plus ``bench["ppe_iterations_first"]``
+    (its mean PPE iterations).  ref: dict with ``t`` and ``dt`` (per-step log), ``h``,
+    ``ppe_iterations`` (per-step log).  target: dict with ``particles``,
+    ``fluid_particles``, ``h``, ``t_end``.
+
+    Model, stated so that it can be argued with:
+    * steps: the reference's Δt(t), scaled by h_target/h_ref (the velocity limit of
+      Eq. 10 dominates), up to t_end; beyond the reference's end at its last Δt;
+    * time per fluid particle-step: the bench's, with the PPE-solve share scaled by the
+      reference's mean PPE iterations over the mean of its first ``bench.steps``
+      (the bench sees only the free fall before contact);
+    * threads: perfect scaling divided by a parallel efficiency in ``efficiency``
+      (not measured here — a 2-core machine);
+    * memory: the bench's peak RSS above ``rss_base_mb`` scaled by the number of
+      neighbour pairs (the CSR list and PPE coefficients dominate), and an estimate
+      from the arrays: 12 B per pair ×2 (old and new list coexist) + 400 B a particle.
+    """
+    t = np.asarray(ref["t"], float)
+    dt = np.asarray(ref["dt"], float)
+    scale = target["h"] / ref["h"]
+    t_end = float(target["t_end"])
+    m = t <= t_end
+    steps = float(np.sum(m)) / scale
+    if t_end > t[-1]:
+        steps += (t_end - t[-1]) / (dt[-1] * scale)
+    it = np.asarray(ref["ppe_iterations"], float)
+    k = max(1, int(bench["steps"]))
+    it_ratio = float(it.mean() / it[:k].mean()) if it[:k].mean() > 0 else 1.0
+    ph = dict(bench["phase_s_per_step"])
+    nf_b = bench["fluid_particles"]
+    solve = ph.pop("ppe_solve", 0.0)
+    out_s = ph.pop("output", 0.0)
+    per_fp = (sum(ph.values()) + solve * it_ratio) / nf_b  # s per fluid particle-step
+    s_step = per_fp * target["fluid_particles"]
+    wall1 = steps * s_step
+    pairs_b = bench["neighbours_mean"] * nf_b
+    pairs_t = bench["neighbours_mean"] * target["fluid_particles"]
+    mem_est = (2 * 12.0 * pairs_t + 400.0 * target["particles"]) / 2 ** 20 + rss_base_mb
+    mem_rss = None
+    if rss_bench_mb is not None:
+        mem_rss = rss_base_mb + (rss_bench_mb - rss_base_mb) * pairs_t / pairs_b
+    lo, hi = efficiency
+    return {"particles": int(target["particles"]), "fluid_particles":
+            int(target["fluid_particles"]), "steps": steps, "s_per_step_1thread": s_step,
+            "s_per_fluid_particle_step": per_fp, "ppe_iteration_factor": it_ratio,
+            "output_s_per_step_bench": out_s,
+            "wall_s_1thread": wall1, "threads": int(threads),
+            "efficiency_range": [lo, hi],
+            "wall_s_threads": [wall1 / (threads * hi), wall1 / (threads * lo)],
+            "neighbour_pairs": pairs_t, "memory_mb_estimate": mem_est,
+            "memory_mb_from_bench_rss": mem_rss,
+            "frame_mb": target["particles"] * (4 * 3 * 8 + 2 * 8 + 1 + 8) / 2 ** 20}
 
 
 # --------------------------------------------------------------------------------------
@@ -538,7 +642,7 @@ def plot_snapshots(frames, geo, path, vmax=None, max_points=60000, seed=0):
         ax.set_xlim(-L / (2 * D), L / (2 * D))
         ax.set_ylim(-L / (2 * D), L / (2 * D))
         ax.set_zlim(0, 1.2)
-        ax.set_box_aspect((1, 1, 1.2 * D / L * 2))
+        ax.set_box_aspect((L / D, L / D, 1.2))
         ax.view_init(elev=25, azim=-60)
         ax.set_title(f"t̂ = {(fr.t - geo['t0']) * geo['V'] / D:.2f}", fontsize=9)
         ax.tick_params(labelsize=6)
@@ -569,16 +673,17 @@ def plot_profiles(frames, geo, path, plane_angle=0.0, arrow_every=1):
     fig, axs = plt.subplots(n, 1, figsize=(8, 1.6 * n + 0.6), sharex=True, squeeze=False)
     for ax, fr in zip(axs[:, 0], frames):
         f = fr.kind == 0
-        surf = surface_mask(fr.x, dx, evaluate=f, period=L)
         m, s, e = section(fr.x, c, dx, plane_angle, L)
         m &= f
+        surf = surface_mask(fr.x, dx, evaluate=m, period=L)
         z = fr.x[:, 2]
         ax.scatter(s[m] / D, z[m] / D, s=1.5, c="tab:blue", linewidths=0)
         ms = np.nonzero(m & surf)[0][::arrow_every]
         u, w = fr.v[ms] @ e, fr.v[ms, 2]
         nrm = np.hypot(u, w)
         nrm[nrm == 0] = 1.0
-        ax.quiver(s[ms] / D, z[ms] / D, u / nrm, w / nrm, color="0.5", scale=60, width=0.0015)
+        ax.quiver(s[ms] / D, z[ms] / D, u / nrm, w / nrm, color="0.5", angles="xy",
+                  scale_units="xy", scale=25.0, width=0.0012, headwidth=4)
         ax.set_aspect("equal")
         ax.set_ylim(-0.02, 1.0)
         ax.set_ylabel("z/D", fontsize=8)

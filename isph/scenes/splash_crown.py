@@ -40,7 +40,7 @@ PARAMS = {
                                     lo=0, lo_open=True),
     "geometry.film_thickness": Param(4e-4, "float", "m", "film thickness h_f on the wall "
                                      "(paper: 0.4 mm)", lo=0, lo_open=True),
-    "geometry.trough_width": Param(12e-3, "float", "m", "side L of the square trough, "
+    "geometry.trough_width": Param(15e-3, "float", "m", "side L of the square trough, "
                                    "periodic in x and y (paper: not stated)", lo=0, lo_open=True),
     "geometry.gap": Param(None, "float", "m", "initial gap between the drop's lowest point "
                           "and the film surface (default Δx)", lo=0, nullable=True),
@@ -57,7 +57,7 @@ DEFAULTS = {
     # ≈ 1030 kg/m³ (We 286).  μ ≈ 2 mPa·s (milk).
     "dim": 3, "fluid.rho": 985.0, "fluid.mu": 2e-3, "fluid.sigma": 0.03505,
     "wall.contact_angle_deg": 90.0, "gravity": [0.0, 0.0, -9.81],
-    "numerics.dx": 5e-5, "numerics.h_ratio": 3.0, "numerics.t_end": 8e-3,
+    "numerics.dx": 5e-5, "numerics.h_ratio": 3.0, "numerics.t_end": 4.5e-3,
     "output.every": 2.5e-4,
 }
 
