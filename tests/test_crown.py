@@ -180,3 +180,26 @@ def test_scene_rejects_unresolved_film():
     bad = dict(TINY, geometry={"film_thickness": 4.0e-4, "trough_width": 6.0e-3})
     with pytest.raises(config.ConfigError, match="film_thickness"):
         config.resolve(bad)
+
+
+def test_run_speed_and_projection():
+    timings = {"neighbours": 4.0, "forces": 2.0, "ppe_assemble": 1.0, "ppe_solve": 2.0,
+               "integrate": 0.5, "output": 0.5}
+    log = {"step": np.arange(1, 10), "ppe_iterations": np.full(9, 20.0),
+           "neighbours_mean": np.full(9, 100.0), "max_speed": np.linspace(1, 2, 9)}
+    sp = crown.run_speed(timings, log, 1000, 600)
+    assert sp["steps"] == 9 and sp["wall_s"] == 10.0
+    assert sp["particle_steps_per_s"] == pytest.approx(1000.0)  # 10 steps incl. the first
+    assert sp["phase_fraction"]["neighbours"] == pytest.approx(0.4)
+    ref = {"t": np.arange(1, 101) * 1e-5, "dt": np.full(100, 1e-5), "h": 2e-4,
+           "ppe_iterations": np.r_[np.full(10, 10.0), np.full(90, 30.0)]}
+    target = {"particles": 10000, "fluid_particles": 6000, "h": 1e-4, "t_end": 2e-3}
+    pr = crown.project_run(sp, ref, target, threads=10, efficiency=(0.5, 1.0))
+    # 100 steps to 1 ms and 100 more to 2 ms at the last dt, both doubled by h ratio
+    assert pr["steps"] == pytest.approx(400.0)
+    # PPE solve share × (mean 28 / first 9 steps' mean 10), per fluid particle-step
+    per_fp = (0.4 + 0.2 + 0.1 + 0.05 + 0.2 * 2.8) / 600
+    assert pr["s_per_fluid_particle_step"] == pytest.approx(per_fp)
+    assert pr["wall_s_1thread"] == pytest.approx(400 * per_fp * 6000)
+    assert pr["wall_s_threads"] == pytest.approx([pr["wall_s_1thread"] / 10,
+                                                  pr["wall_s_1thread"] / 5])

@@ -712,9 +712,10 @@ def plot_evolution(res, path):
     for k, lab, st in (("r_in", "$r_{in}$", "v-"), ("r_out", "$r_{out}$", "^-"),
                        ("r_mean", "$r_{mean}$", "o-")):
         a.plot(th, arr(k) / D, st, ms=3, label=lab)
-    a.scatter(arr("rim_r") / D, arr("rim_z") / D, c="red", s=8, label="rim (r/D, z/D)")
-    a.set_xlabel("t̂ = tV/D  (rim markers: r/D)")
-    a.set_ylabel("r/D  (rim markers: z/D)")
+    a.plot(th, arr("rim_r") / D, "s", color="red", ms=4, label="rim radius")
+    a.plot(th, arr("rim_z") / D, "s", color="red", mfc="none", ms=4, label="rim height z/D")
+    a.set_xlabel("t̂ = tV/D")
+    a.set_ylabel("r/D, z/D")
     a.legend(fontsize=8)
     a.set_title("(a) crown base on one vertical plane", fontsize=9)
     rm = arr("r_mean") / D

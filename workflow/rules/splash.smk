@@ -2,12 +2,12 @@
 # 1.8 m/s (We = 273).  Crown base radius r_b(t) and its power law, fingers, tracked film
 # points, snapshots.  Self-contained: its config, rules and scripts are all here.
 #
-#   snakemake --cores all splash          preview (dx 0.1 mm, 65,528 particles, about an hour
+#   snakemake --cores all splash          preview (dx 0.1 mm, 79,128 particles, about an hour
 #                                         on one thread) -> figures + table, and the paper-run
 #                                         projection (a 5-step run at the paper's dx)
-#   snakemake --cores all splash_quick    quick check, a few minutes (dx 0.133 mm, 1 ms)
+#   snakemake --cores all splash_quick    quick check, a few minutes (dx 0.133 mm, 7 mm, 1 ms)
 #   snakemake --profile workflow/profiles/slurm splash_paper
-#                                         paper resolution (919,504 particles): see
+#                                         paper resolution (1,373,104 particles): see
 #                                         results/splash/paper_projection.md for its cost
 #
 # Outputs (variant = quick | preview | paper | bench):

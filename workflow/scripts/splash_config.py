@@ -13,9 +13,9 @@ DEFAULTS = {
     "project_variant": "paper",
     "reference_variant": "preview",
     "variants": {
-        # a few minutes: the preview's scene, coarser (film = 3 layers), a 6 mm trough, 1 ms
+        # a few minutes: the preview's scene, coarser (film = 3 layers), a 7 mm trough, 1 ms
         "quick": {"scene_file": "config/scenes/splash_crown_preview.yaml",
-                  "set": {"numerics.dx": 1.3333e-4, "geometry.trough_width": 6.0e-3,
+                  "set": {"numerics.dx": 1.3333e-4, "geometry.trough_width": 7.0e-3,
                           "numerics.t_end": 1.0e-3, "output.every": 1.0e-4},
                   "threads": 1, "mem_mb": 1000, "runtime": 20},
         "preview": {"scene_file": "config/scenes/splash_crown_preview.yaml", "set": {},
