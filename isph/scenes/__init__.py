@@ -10,6 +10,7 @@ import importlib
 SCENES = {
     "elliptical_drop": "isph.scenes.elliptical_drop",
     "hydrostatic_tank": "isph.scenes.hydrostatic_tank",
+    "sphere_in_box": "isph.scenes.sphere_in_box",
     "splash_crown": "isph.scenes.splash_crown",
 }
 
