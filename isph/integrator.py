@@ -12,7 +12,8 @@ Each step (paper Eqs. 4–10):
    non-pressure part, u** = u^n + ½Δt (a*^n + a*^{n+1}).
 5. **PPE** assemble (Eqs. 5–7 with Neumann walls) and solve ∇·(∇p/ρ) = ∇·u**/Δt.
 6. **Correct** u^{n+1} = u** − Δt ∇p/ρ (so ∇·u^{n+1} = 0); f^{n+1} = a*^{n+1} − ∇p/ρ.
-7. **Advance** time; stability guard; frame output.
+7. **Advance** time; stability guard; frame output.  ``bodies.stop_reason()`` (if
+   it returns a message) ends the run early with status ``ok`` after a last frame.
 
 Why the pressure is a full-step projection and not averaged like the other forces:
 with u^{n+1} = u^n + ½Δt(f^n + f^{n+1}) and p^{n+1} chosen so that ∇·u^{n+1} = 0, the
@@ -331,7 +332,9 @@ class Simulation:
                 self.check_stable()
                 if callback is not None:
                     callback(self)
-                if st.t >= next_out - eps_t:
+                # a rigid-body monitor may end the run early (e.g. bridge outcome decided)
+                stop = self.bodies.stop_reason() if self.bodies is not None else None
+                if st.t >= next_out - eps_t or stop:
                     t0 = time.perf_counter()
                     self._flush_log()
                     if self.writer is not None:
@@ -340,6 +343,9 @@ class Simulation:
                     next_out += every
                     self.timings.add("output", t0)
                 prog.update(st, self.ppe.last_iterations)
+                if stop:
+                    message = f"stopped early: {stop}"
+                    break
         except Unstable as e:
             status, message = "unstable", str(e)
         except PressureSolveError as e:
