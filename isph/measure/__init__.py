@@ -3,10 +3,16 @@
 Each metric is a function ``f(path) -> dict`` of plain numbers/lists (JSON-able),
 registered in :data:`METRICS`.  The array-level functions live in the submodules.
 """
+from . import capillary as _capillary
 from . import core as _core
 from . import crown as _crown
 
 METRICS = {
+    "contact_angle": _capillary.measure_contact_angle,
+    "fluctuation": _capillary.measure_fluctuation,
+    "laplace": _capillary.measure_laplace,
+    "oscillation": _capillary.measure_oscillation,
+    "rise": _capillary.measure_rise,
     "crown": _crown.measure_crown,
     "ellipse": _core.measure_ellipse,
     "hydrostatic": _core.measure_hydrostatic,

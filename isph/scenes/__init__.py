@@ -12,6 +12,10 @@ SCENES = {
     "hydrostatic_tank": "isph.scenes.hydrostatic_tank",
     "sphere_in_box": "isph.scenes.sphere_in_box",
     "splash_crown": "isph.scenes.splash_crown",
+    "oscillating_drop": "isph.scenes.oscillating_drop",
+    "static_drop": "isph.scenes.static_drop",
+    "sessile_drop": "isph.scenes.sessile_drop",
+    "capillary_rise": "isph.scenes.capillary_rise",
 }
 
 

@@ -1,0 +1,40 @@
+# Capillary rise in a 2D slot (paper §3.3, Fig. 10, Table 1).  SI units.
+# x periodic, y up.  The paper gives neither sigma, rho nor g; this liquid has a
+# capillary length l_c = sqrt(sigma/(rho g)) = 1.2026 mm, so that Jurin's height at
+# w = 0.50 mm is the paper's 5.01 mm (Jurin at 0.75 / 1.00 mm: 3.34 / 2.51 mm; the
+# paper's analytical 2.78 / 1.56 mm do not follow Jurin's 1/w).
+#
+# geometry.width [m]: slot width w between the plates' inner faces (paper 0.50/0.75/1.00 mm);
+#   a whole number of dx
+# geometry.depth [m]: reservoir depth D above the bottom wall (whole number of dx)
+# geometry.immersion [m]: how far the plates dip below the initial level (< depth)
+# geometry.plate_height [m]: plate top above the initial level (default 1.5 Jurin + 4h)
+# geometry.plate_thickness [m]: plate thickness (default wall_layers*dx >= 2h)
+# geometry.domain_width [m]: periodic length in x (default w + 2t + 10 l_c)
+# initial.column_height [m]: initial liquid height in the slot above the level
+#   (0 = the paper's flat start)
+#
+# Reference: Jurin h_b = 2 sigma cos(theta)/(rho g w) (meniscus bottom) and, with the
+# meniscus correction, the mean column height h_b + A_men/w (isph/measure/rise.py).
+# Measure: isph measure rise FILE --json
+scene: capillary_rise
+dim: 2
+numerics:
+  dx: 3.125e-5       # 0.03125 mm (paper)
+  h_ratio: 3.5       # paper
+  t_end: 0.3         # s
+fluid:
+  rho: 1000.0        # kg/m^3
+  sigma: 0.01419     # N/m  -> l_c = 1.2026 mm
+  mu: 0.005          # Pa s: damps the column's oscillation (static height independent of mu)
+gravity: [0.0, -9.81]
+wall:
+  contact_angle_deg: 30.0
+geometry:
+  width: 5.0e-4      # m (0.50 mm); also 7.5e-4, 1.0e-3
+  depth: 1.0e-3      # m
+  immersion: 5.0e-4  # m
+initial:
+  column_height: 0.0
+output:
+  every: 0.005       # s

@@ -1,0 +1,30 @@
+# Sessile drop, 2D (paper §3.2, Fig. 7): a semicircle relaxing on a flat wall.
+# Units arbitrary and consistent: rho = 1, sigma = 1 (as the oscillating drop, paper:
+# "resolution and geometry of the drop is similar to the previous validation case").
+#
+# geometry.radius [length]: radius R0 of the initial semicircle, 1.0 (R0/dx = 20)
+# geometry.wall_width [length]: wall extent along x; default (null) = 1.5x the
+#   equilibrium base width + 4h, at least 2 R0 + 4h
+# No initial.* keys: starts at rest (90 degrees).
+# wall.contact_angle_deg [deg]: theta of Eq. 24, s_ls = s_ll (1 + cos theta)/2.
+#   Paper's set: 30, 60, 90, 150.  For theta > 90 add gravity to keep the drop down, e.g.
+#   --set wall.contact_angle_deg=150 --set 'gravity=[0, -0.1]'  (Bond rho g R0^2/sigma = 0.1)
+#
+# Reference: apparent angle = theta (Eq. 24).
+# Measure: isph measure contact_angle FILE --json
+scene: sessile_drop
+dim: 2
+numerics:
+  dx: 0.05
+  h_ratio: 3.75
+  t_end: 15.0
+fluid:
+  rho: 1.0
+  sigma: 1.0
+  mu: 0.05
+wall:
+  contact_angle_deg: 60.0
+geometry:
+  radius: 1.0
+output:
+  every: 0.1

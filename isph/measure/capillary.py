@@ -1,0 +1,458 @@
+"""File-level metrics of the capillary scenes: ``isph measure METRIC FILE [--json]``.
+
+Each function takes a run file and returns a dict of plain numbers and lists (JSON-able;
+a quantity that cannot be measured is ``None``, never a made-up number).  They wrap the
+array-level functions of :mod:`isph.measure.oscillation`, :mod:`~isph.measure.fluctuation`,
+:mod:`~isph.measure.contact_angle`, :mod:`~isph.measure.rise` and
+:mod:`~isph.measure.laplace`; the references come from the scene modules.  The keys listed
+in each docstring are a stable interface (the Snakemake pipeline reads them).  Every
+metric also carries the keys of ``isph measure status`` (status, message, n_frames, steps,
+PPE iteration statistics).
+
+Only liquid particles are measured.  Frames are read from the file in order; "late"
+means the frames with t ≥ ``LATE_FRACTION``·t_last.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .. import config as _config
+from ..io import read_config, read_frames
+from ..kinds import FLUID
+from ..setup import derive
+from . import contact_angle as _ca
+from . import fluctuation as _fl
+from . import laplace as _lp
+from . import oscillation as _osc
+from . import rise as _rise
+from .core import measure_status
+
+LATE_FRACTION = 0.75
+
+# Paper Table 1 (2D capillary rise, θ = 30°, Δx = 0.03125 mm, h/Δx = 3.5): width [mm] →
+# (analytical, SPH) heights [mm].  The paper does not say which height it lists.
+PAPER_TABLE1_MM = {0.50: (5.01, 5.12), 0.75: (2.78, 2.95), 1.00: (1.56, 1.31)}
+
+
+# ------------------------------------------------------------------------------ helpers
+def _num(v):
+    """float, or None for NaN/inf (JSON has no NaN)."""
+    if v is None:
+        return None
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def _nums(a):
+    return [_num(v) for v in np.asarray(a, dtype=float).ravel()]
+
+
+def _load(path):
+    """(resolved Config, Derived, frames list)."""
+    raw = read_config(path)
+    cfg = _config.resolve(raw)
+    frames = list(read_frames(path))
+    if not frames:
+        raise ValueError(f"{path} holds no complete frame")
+    return cfg, derive(cfg), frames
+
+
+def _fluid(fr):
+    return fr.kind == FLUID
+
+
+def _late(frames):
+    t_last = frames[-1].t
+    late = [fr for fr in frames if fr.t >= LATE_FRACTION * t_last]
+    return late or frames[-1:]
+
+
+def _subsample(frames, n_max):
+    """At most n_max frames, evenly spaced, always including the last."""
+    if len(frames) <= n_max:
+        return frames
+    idx = np.unique(np.linspace(0, len(frames) - 1, n_max).round().astype(int))
+    return [frames[i] for i in idx]
+
+
+# --------------------------------------------------------------------------- oscillation
+def measure_oscillation(path):
+    """Mode-2 oscillation of a drop against Rayleigh (Eqs. 26–27) and Lamb.
+
+    Signal: semi-axis difference s(t) = a_x − a_y (2D) or a_x − (a_y + a_z)/2 (3D),
+    semi-axes from second moments (:func:`~isph.measure.oscillation.drop_axes`, with the
+    Δx cell correction), one value per frame; it oscillates about 0 with the mode-2
+    period.  Period by zero crossings and FFT (:func:`~isph.measure.oscillation.
+    oscillation_period`, reference 0), envelope decay rate
+    (:func:`~isph.measure.oscillation.decay_rate`), Fig. 4c over-damping test
+    (:func:`~isph.measure.oscillation.overdamped`).
+
+    Keys
+    ----
+    t, axis_x, axis_y[, axis_z], signal : per-frame time series [s], [m]
+    R : equal-area/volume radius of the liquid particles [m]
+    period, period_err : recommended period and uncertainty [s] (None if not measurable)
+    period_fft, period_fft_err, period_zc, period_zc_err, n_periods, n_crossings
+    period_exact : Eq. 26 (2D) / Eq. 27 (3D) with the configured σ [s]
+    period_error : period/period_exact − 1
+    sigma : configured σ [N/m];  sigma_measured : σ from the measured period (inverse of
+        Eq. 26/27) [N/m];  sigma_ratio : sigma_measured/sigma
+    decay_rate, decay_rate_err : envelope rate γ [1/s];  decay_rate_exact : Lamb
+        4ν/R² (2D) / 5ν/R² (3D) [1/s];  decay_ratio : decay_rate/decay_rate_exact
+    overdamped : bool, no complete oscillation (paper Fig. 4c)
+    period_message : why the period is None, if it is
+    """
+    from ..scenes.oscillating_drop import exact
+    cfg, der, frames = _load(path)
+    dim = der.dim
+    t, ax = [], []
+    for fr in frames:
+        ax.append(_osc.drop_axes(fr.x[_fluid(fr)], der.dx).moments)
+        t.append(fr.t)
+    t = np.asarray(t)
+    ax = np.asarray(ax)
+    s = ax[:, 0] - ax[:, 1:].mean(axis=1)
+    n = int(np.count_nonzero(_fluid(frames[0])))
+    R = float(_osc.equivalent_radius(n, der.dx, dim))
+    ex = exact(R, der.rho, der.sigma, der.mu, dim)
+    out = {"t": _nums(t), "axis_x": _nums(ax[:, 0]), "axis_y": _nums(ax[:, 1])}
+    if dim == 3:
+        out["axis_z"] = _nums(ax[:, 2])
+    out.update({"signal": _nums(s), "R": R, "sigma": der.sigma,
+                "period_exact": ex["period"], "decay_rate_exact": ex["decay_rate"]})
+    keys = ("period", "period_err", "period_fft", "period_fft_err", "period_zc",
+            "period_zc_err", "n_periods", "n_crossings", "period_error", "sigma_measured",
+            "sigma_ratio", "decay_rate", "decay_rate_err", "decay_ratio")
+    out.update({k: None for k in keys})
+    out["period_message"] = ""
+    if len(t) >= 8:
+        pr = _osc.oscillation_period(t, s, reference=0.0, strict=False)
+        out["n_crossings"] = pr.n_crossings
+        out["n_periods"] = _num(pr.n_periods)
+        if pr.ok:
+            out.update({"period": pr.period, "period_err": _num(pr.period_err),
+                        "period_fft": pr.period_fft, "period_fft_err": _num(pr.period_fft_err),
+                        "period_zc": _num(pr.period_zc), "period_zc_err": _num(pr.period_zc_err),
+                        "period_error": pr.period / ex["period"] - 1.0})
+            sm = float(_osc.sigma_from_period(pr.period, R, der.rho, dim))
+            out["sigma_measured"] = sm
+            out["sigma_ratio"] = sm / der.sigma
+        else:
+            out["period_message"] = pr.message
+        dr = _osc.decay_rate(t, s, reference=0.0, strict=False)
+        if dr.ok:
+            out["decay_rate"] = dr.rate
+            out["decay_rate_err"] = _num(dr.rate_err)
+            if ex["decay_rate"] > 0:
+                out["decay_ratio"] = dr.rate / ex["decay_rate"]
+        out["overdamped"] = _osc.overdamped(t, s, reference=0.0)
+    else:
+        out["period_message"] = f"only {len(t)} frames: need at least 8"
+        out["overdamped"] = None
+    out.update(measure_status(path))
+    return out
+
+
+# --------------------------------------------------------------------------- fluctuation
+def _periodic_box(cfg):
+    """Periodic box lengths of the scene (0 on non-periodic axes), from its builder."""
+    from ..run import build
+    _, setup = build(cfg)
+    return setup.box.lengths[: cfg["dim"]]
+
+
+def measure_fluctuation(path, max_frames=200):
+    """Normalised fluctuation kinetic energy Ê′ (paper Eq. 28, Fig. 5) per frame.
+
+    Ê′ = Σ_a |u_a − ū_a|² / Σ_a |ū_a|², ū_a = Σ_b u_b W_ab m_b/ρ_b over the liquid
+    particles (a and b; wall particles are left out), Wendland C2 of support 2h, periodic
+    axes of the scene respected (:func:`~isph.measure.fluctuation.fluctuation_energy`).
+    Frames without mean flow (e.g. t = 0 at rest) give None.  At most ``max_frames``
+    frames, evenly spaced.
+
+    Keys
+    ----
+    t : frame times [s];  fluctuation : Ê′ per frame (None where undefined)
+    fluctuation_mean, fluctuation_median : over the frames where it is defined
+    fluctuation_late_mean : mean over the late frames (t ≥ 0.75 t_last)
+    """
+    cfg, der, frames = _load(path)
+    box = _periodic_box(cfg)
+    box = box if np.any(box > 0) else None
+    frames = _subsample(frames, max_frames)
+    t, e = [], []
+    for fr in frames:
+        f = _fluid(fr)
+        try:
+            val = _fl.fluctuation_energy(fr.x[f], fr.v[f], der.m, der.rho, der.h, der.dim, box)
+        except ValueError:
+            val = None
+        t.append(fr.t)
+        e.append(val)
+    good = np.array([v for v in e if v is not None], dtype=float)
+    t_last = frames[-1].t
+    late = np.array([v for tt, v in zip(t, e) if v is not None and tt >= LATE_FRACTION * t_last],
+                    dtype=float)
+    out = {"t": _nums(t), "fluctuation": [_num(v) for v in e],
+           "fluctuation_mean": _num(good.mean()) if good.size else None,
+           "fluctuation_median": _num(np.median(good)) if good.size else None,
+           "fluctuation_late_mean": _num(late.mean()) if late.size else None}
+    out.update(measure_status(path))
+    return out
+
+
+# ------------------------------------------------------------------------- contact angle
+def _angles(fr, der, wall_level):
+    """(paper angle, cap-fit angle, particles below the wall) of one frame."""
+    x = fr.x[_fluid(fr)]
+    below = x[:, -1] < wall_level - 0.5 * der.dx
+    x = x[~below]
+    surf = _ca.surface_particles(x, der.dx, der.h, wall_level=wall_level)
+    try:
+        paper = _ca.contact_angle_paper(x, wall_level, der.dx, der.h, surface=surf).angle
+    except ValueError:
+        paper = None
+    try:
+        cap = _ca.contact_angle_capfit(x, wall_level, der.dx, der.h, surface=surf).angle
+    except ValueError:
+        cap = None
+    return paper, cap, int(np.count_nonzero(below))
+
+
+def measure_contact_angle(path, max_frames=40):
+    """Apparent contact angle of a sessile drop (paper §3.2, Figs. 7–8) against Eq. 24.
+
+    Two methods (:mod:`isph.measure.contact_angle`), on the wall plane y = 0 (2D) /
+    z = 0 (3D) of the sessile_drop scene: the paper's (surface particles by a kernel sum,
+    a straight line through the six nearest the contact point; 2D: mean of the left and
+    right contact points) and a circle/sphere fit to the free surface above 2Δx.  The
+    expected angle is the configured ``wall.contact_angle_deg`` (Eq. 24 sets s_ls from it).
+    An angle is None in a frame where it cannot be measured (e.g. the liquid spread into
+    a film too thin for a cap fit, or left the wall).
+
+    Keys
+    ----
+    angle_paper, angle_capfit : last frame [deg] (None if the drop left the wall)
+    angle_expected : Eq. 24 [deg]
+    error_deg : angle_paper − angle_expected (last frame) [deg]
+    error_capfit_deg : angle_capfit − angle_expected [deg]
+    angle_paper_late_mean, angle_paper_late_std, angle_capfit_late_mean,
+    angle_capfit_late_std : over the late frames (t ≥ 0.75 t_last) [deg]
+    error_late_deg : angle_paper_late_mean − angle_expected [deg]
+    t, angles_paper, angles_capfit : time series (at most ``max_frames`` frames) [s], [deg]
+    n_below_wall, n_below_wall_max : liquid particles more than Δx/2 below the wall plane
+        (penetrated into the wall), last frame and worst frame; they are left out of the
+        angle measurements
+    """
+    cfg, der, frames = _load(path)
+    wall_level = 0.0
+    expected = float(cfg["wall.contact_angle_deg"])
+    series = _subsample(frames, max_frames)
+    ts, ap, ac, nb = [], [], [], []
+    for fr in series:
+        p, c, b = _angles(fr, der, wall_level)
+        ts.append(fr.t)
+        ap.append(p)
+        ac.append(c)
+        nb.append(b)
+    p_last, c_last = ap[-1], ac[-1]
+    t_last = frames[-1].t
+    late_p = np.array([v for t, v in zip(ts, ap) if v is not None and t >= LATE_FRACTION * t_last])
+    late_c = np.array([v for t, v in zip(ts, ac) if v is not None and t >= LATE_FRACTION * t_last])
+
+    def stat(a, f):
+        return _num(f(a)) if a.size else None
+    out = {"angle_paper": _num(p_last), "angle_capfit": _num(c_last), "angle_expected": expected,
+           "error_deg": _num(p_last - expected) if p_last is not None else None,
+           "error_capfit_deg": _num(c_last - expected) if c_last is not None else None,
+           "angle_paper_late_mean": stat(late_p, np.mean),
+           "angle_paper_late_std": stat(late_p, np.std),
+           "angle_capfit_late_mean": stat(late_c, np.mean),
+           "angle_capfit_late_std": stat(late_c, np.std),
+           "t": _nums(ts), "angles_paper": [_num(v) for v in ap],
+           "angles_capfit": [_num(v) for v in ac], "n_below_wall": nb[-1],
+           "n_below_wall_max": max(nb)}
+    out["error_late_deg"] = (_num(out["angle_paper_late_mean"] - expected)
+                             if out["angle_paper_late_mean"] is not None else None)
+    out.update(measure_status(path))
+    return out
+
+
+# ---------------------------------------------------------------------------------- rise
+def measure_rise(path, max_frames=60):
+    """Capillary rise in the 2D slot (paper §3.3, Table 1) against Jurin.
+
+    Heights above the outer level (:func:`~isph.measure.rise.rise_height`): the outer
+    level is the mean liquid top over the middle half of the liquid span between the
+    plates' outer faces (around x = ±L/2, the farthest from the plates); the meniscus
+    bottom is the top at the slot centre; the mean column height is the liquid area
+    between the plates above the outer level divided by w.  References: Jurin
+    h_b = 2σ cos θ/(ρ g w) for the meniscus bottom and h̄ = h_b + A_men/w for the mean
+    height (meniscus correction, REFERENCES.md).  The primary comparison is the mean
+    height with the meniscus correction (``error``): it is an area, so it averages over
+    the surface particles, while the bottom is one strip of them.
+
+    Keys
+    ----
+    height_bottom, height_mean, height_contact : last frame [m]
+    jurin_bottom, jurin_mean : Jurin, and Jurin + meniscus correction [m]
+    error : height_mean/jurin_mean − 1;  error_bottom : height_bottom/jurin_bottom − 1
+    outer_level, outer_level_std : absolute outer level and its spread [m]
+    width, capillary_length [m], theta_deg, sigma [N/m]
+    t, heights_mean, heights_bottom : time series (≤ ``max_frames`` frames) [s], [m]
+    drift_mean : relative change of height_mean over the late frames (settling check)
+    paper_analytic, paper_sph : the paper's Table 1 heights for this width [m] (None if
+        the width is not one of 0.50/0.75/1.00 mm)
+    """
+    from ..scenes.capillary_rise import exact, layout
+    cfg, der, frames = _load(path)
+    lay = layout(cfg, der)
+    w, t_pl, L = lay["width"], lay["plate_thickness"], lay["domain_width"]
+    span = L - w - 2.0 * t_pl
+    q = 0.25 * span
+    outside = [(-0.5 * L - 1e-12, -0.5 * L + q), (0.5 * L - q, 0.5 * L + 1e-12)]
+    theta = float(cfg["wall.contact_angle_deg"])
+    ex = exact(der.sigma, theta, der.rho, lay["g"], w)
+
+    def heights(fr):
+        x = fr.x[_fluid(fr)].copy()
+        x[:, 0] = (x[:, 0] + 0.5 * L) % L - 0.5 * L
+        return _rise.rise_height(x, -0.5 * w, 0.5 * w, der.dx, outside=outside)
+    series = _subsample(frames, max_frames)
+    hs = [heights(fr) for fr in series]
+    last = hs[-1]
+    hm = np.array([h["mean_column"] for h in hs])
+    t_last = frames[-1].t
+    tt = np.array([fr.t for fr in series])
+    late = hm[tt >= LATE_FRACTION * t_last]
+    drift = (late[-1] - late[0]) / late[-1] if late.size > 1 and late[-1] != 0 else None
+    row = PAPER_TABLE1_MM.get(round(w * 1e3, 2))
+    out = {"height_bottom": last["meniscus_bottom"], "height_mean": last["mean_column"],
+           "height_contact": _num(last["contact_line"]),
+           "jurin_bottom": ex["height_bottom"], "jurin_mean": ex["height_mean"],
+           "error": last["mean_column"] / ex["height_mean"] - 1.0,
+           "error_bottom": last["meniscus_bottom"] / ex["height_bottom"] - 1.0,
+           "outer_level": last["outer_level"], "outer_level_std": last["outer_level_std"],
+           "width": w, "capillary_length": lay["capillary_length"], "theta_deg": theta,
+           "sigma": der.sigma, "t": _nums(tt), "heights_mean": _nums(hm),
+           "heights_bottom": _nums([h["meniscus_bottom"] for h in hs]),
+           "drift_mean": _num(drift),
+           "paper_analytic": row[0] * 1e-3 if row else None,
+           "paper_sph": row[1] * 1e-3 if row else None}
+    out.update(measure_status(path))
+    return out
+
+
+# ------------------------------------------------------------------------------- laplace
+def slab_surface_tension(x, p_gauge, period, der):
+    """Mechanical surface tension of a flat slab from its pair forces [N/m].
+
+    σ = (1/(2A)) Σ_{pairs} F_ab (z_ab² − |x_ab,∥|²/(d − 1)) / r_ab, A = period^(d−1) the
+    area of one face (two faces), the sum over pairs within 2h with the minimum image
+    along the periodic axes, F_ab the central pair force (positive = repulsive).  Two
+    contributions (returned separately):
+
+    * ``pair``: the cosine force of Eq. 12 (s_ll) — the Kirkwood–Buff σ of Eqs. 20–21;
+    * ``pressure``: the symmetric SPH pressure force of Eq. 3 written as a pair force,
+      F_ab = −m² (p'_a + p'_b)/ρ² dW/dr, p' = p_ISPH − p_o (the engine's gauge).  It is
+      isotropic in the bulk but not in the surface layer, where p' ≈ −P_v ≫ σ/R.
+
+    x : (N, d) liquid positions, last axis normal to the slab;  p_gauge : (N,) p_ISPH − p_o
+    period : x-period (and y in 3D) [m];  der : :class:`isph.setup.Derived`.
+    """
+    from scipy.spatial import cKDTree
+    from ..capillary import pair_force_array
+    d = x.shape[1]
+    h = der.h
+    xw = np.array(x, dtype=float)
+    xw[:, :-1] = np.mod(xw[:, :-1], period)
+    xw[:, -1] -= xw[:, -1].min()
+    span = xw[:, -1].max() + 4.0 * h + 1.0
+    tree = cKDTree(xw, boxsize=[period] * (d - 1) + [span])
+    ij = tree.query_pairs(2.0 * h, output_type="ndarray")
+    dv = xw[ij[:, 0]] - xw[ij[:, 1]]
+    dv[:, :-1] -= period * np.round(dv[:, :-1] / period)
+    r = np.linalg.norm(dv, axis=1)
+    aniso = (dv[:, -1] ** 2 - np.sum(dv[:, :-1] ** 2, axis=1) / (d - 1)) / r
+    q = r / h
+    alpha = 7.0 / (4.0 * np.pi * h * h) if d == 2 else 21.0 / (16.0 * np.pi * h ** 3)
+    dW = np.where(q < 2.0, -5.0 * alpha * q * (1.0 - 0.5 * q) ** 3 / h, 0.0)
+    f_pair = pair_force_array(r, h, der.s_ll)
+    f_p = -der.m * der.m * (p_gauge[ij[:, 0]] + p_gauge[ij[:, 1]]) / der.rho ** 2 * dW
+    area = 2.0 * period ** (d - 1)
+    return {"pair": float(np.sum(f_pair * aniso) / area),
+            "pressure": float(np.sum(f_p * aniso) / area)}
+
+
+def measure_laplace(path, radius_fraction=0.5):
+    """Young–Laplace pressure jump of a drop at rest (static_drop) against σ/R, 2σ/R.
+
+    Centre pressure: mean of the physical pressure Frame.p = p_ISPH + P_v (virial
+    removed, Eqs. 22–23) of the liquid within ``radius_fraction``·R of the centroid
+    (:func:`~isph.measure.laplace.centre_pressure`), averaged over the late frames
+    (t ≥ 0.75 t_last) to beat the particle noise; Δp = that − p_o.  R is the radius of
+    the equal-area circle / equal-volume sphere of the liquid particles.
+
+    Because P_v is 10–20× Δp, this is also the check of the virial term:
+    ``p_virial_implied`` is the P_v that would make Δp exact, to compare with the
+    ``p_virial`` of Eqs. 22–23 that the engine uses.  For a slab
+    (``geometry.shape: slab``) Δp must be 0: the "centre" is the middle half of the
+    layer, ``dp_exact`` = 0, ``error`` is None, ``virial_error`` = p_virial_implied/p_virial
+    − 1, and the mechanical surface tension of the last frame is summed from the pair
+    forces (:func:`slab_surface_tension`).
+
+    Keys
+    ----
+    dp, dp_err : measured jump and its standard error (frame-to-frame) [Pa]
+    dp_exact : σ/R (2D) or 2σ/R (3D), 0 for a slab [Pa];  error : dp/dp_exact − 1
+    p_centre_raw : mean centre p_ISPH − p_o [Pa];  p_virial : P_v of Eqs. 22–23 [Pa]
+    p_virial_implied : dp_exact − p_centre_raw [Pa];  virial_error : its ratio to
+        p_virial − 1
+    sigma_implied : σ that the measured dp implies, dp·R/(d − 1) [N/m] (None for a slab)
+    sigma_pair, sigma_pressure, sigma_mechanical : slab only, last frame [N/m]
+    R [m] (None for a slab), t, dp_series : per-frame Δp over all frames [s], [Pa]
+    """
+    cfg, der, frames = _load(path)
+    p_o = float(cfg["numerics.p_ambient"])
+    slab = cfg["geometry.shape"] == "slab"
+    n = int(np.count_nonzero(_fluid(frames[0])))
+    if slab:
+        R, dp_exact = None, 0.0
+    else:
+        R = float(_osc.equivalent_radius(n, der.dx, der.dim))
+        dp_exact = float(_lp.laplace_jump(der.sigma, R, der.dim))
+
+    def centre(fr, field):
+        f = _fluid(fr)
+        p = getattr(fr, field)[f]
+        if slab:
+            z = fr.x[f, -1]
+            sel = np.abs(z - z.mean()) < 0.25 * cfg["geometry.side"]
+            return float(p[sel].mean()) - p_o
+        return _lp.centre_pressure(fr.x[f], p, radius_fraction, radius=R).mean - p_o
+    series = [centre(fr, "p") for fr in frames]
+    late = _late(frames)
+    dps = np.array([centre(fr, "p") for fr in late])
+    raws = np.array([centre(fr, "p_raw") for fr in late])
+    dp = float(dps.mean())
+    dp_err = float(dps.std(ddof=1) / np.sqrt(dps.size)) if dps.size > 1 else None
+    implied = dp_exact - float(raws.mean())
+    out = {"dp": dp, "dp_err": dp_err, "dp_exact": dp_exact,
+           "error": None if slab else dp / dp_exact - 1.0,
+           "p_centre_raw": float(raws.mean()), "p_virial": der.p_virial,
+           "p_virial_implied": implied,
+           "virial_error": implied / der.p_virial - 1.0 if der.p_virial else None,
+           "sigma_implied": None if slab else dp * R / (der.dim - 1), "R": R,
+           "t": _nums([fr.t for fr in frames]), "dp_series": _nums(series)}
+    if slab:
+        from ..run import build
+        _, setup = build(cfg)
+        fr = frames[-1]
+        f = _fluid(fr)
+        st = slab_surface_tension(fr.x[f], fr.p_raw[f] - p_o, float(setup.box.lengths[0]), der)
+        out.update({"sigma_pair": st["pair"], "sigma_pressure": st["pressure"],
+                    "sigma_mechanical": st["pair"] + st["pressure"]})
+    out.update(measure_status(path))
+    return out

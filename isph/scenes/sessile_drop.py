@@ -1,0 +1,97 @@
+"""Sessile drop (paper §3.2, Figs. 7–9): a semicircle / hemisphere relaxing on a flat wall.
+
+Geometry.  A flat wall whose top face is the plane y = 0 (2D) / z = 0 (3D), made of
+``wall_layers(h, Δx)`` rows of static wall particles at −Δx/2, −3Δx/2, … (enough to fill
+the kernel, so fluid next to the wall sees a full neighbourhood).  On it a semicircle /
+hemisphere of radius R₀ = ``geometry.radius``: the lattice points (cell centres, spacing
+Δx) with |x| < R₀ above the wall.  The wall spans |x| ≤ W/2 (and |y| ≤ W/2 in 3D),
+W = ``geometry.wall_width``; by default W is 1.5× the equilibrium base diameter plus 4h,
+and at least 2R₀ + 4h, so a spreading drop never reaches the wall's edge.  The drop
+starts at rest, i.e. at a 90° contact angle.
+
+Wetting.  The liquid–wall strength is s_ls = s_ll (1 + cos θ)/2 (Eq. 24), with
+θ = ``wall.contact_angle_deg``.  For dewetting angles (θ > 90°) the paper applies gravity
+"to prevent it from bouncing off"; set ``gravity`` for those (the YAML files use a
+Bond number ρgR₀²/σ = 0.1) and leave it zero otherwise.
+
+Reference.  Without gravity the drop at rest is a circular cap of the drop's area /
+volume meeting the wall at θ (Eq. 24).  :func:`exact` gives its radius, height and base
+(half-)width; the measured angle is compared with θ.
+
+Units: arbitrary and consistent (ρ = 1, σ = 1 by default, as in the paper's §3.2).
+"""
+import math
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ..config import ConfigError, Param
+from ..kinds import FLUID, WALL
+from ..neighbors import Box
+from .base import Setup, centred_lattice, lattice, wall_layers
+
+NAME = "sessile_drop"
+DIMS = (2, 3)
+PARAMS = {
+    "geometry.radius": Param(1.0, "float", "m", "radius R₀ of the initial semicircle (2D) / "
+                             "hemisphere (3D)", lo=0, lo_open=True),
+    "geometry.wall_width": Param(None, "float", "m", "extent W of the wall along x (and y in 3D), "
+                                 "centred under the drop (default: 1.5× the equilibrium base "
+                                 "diameter + 4h, at least 2R₀ + 4h)", lo=0, lo_open=True,
+                                 nullable=True),
+}
+DEFAULTS = {
+    "dim": 2, "fluid.rho": 1.0, "fluid.sigma": 1.0, "fluid.mu": 0.05,
+    "numerics.dx": 0.05, "numerics.h_ratio": 3.75, "numerics.t_end": 15.0,
+    "output.every": 0.1, "wall.contact_angle_deg": 60.0,
+}
+
+
+def check(values):
+    if values["fluid.sigma"] <= 0:
+        raise ConfigError("config key 'fluid.sigma' must be > 0 for a sessile drop")
+
+
+def cap_volume(R, theta, dim):
+    """Area (2D) / volume (3D) of a circular cap of radius R and contact angle θ [rad]."""
+    c = math.cos(theta)
+    if dim == 2:
+        return R * R * (theta - math.sin(theta) * c)
+    return math.pi * R ** 3 * (2.0 - 3.0 * c + c ** 3) / 3.0
+
+
+def exact(volume, theta_deg, dim):
+    """Equilibrium cap (no gravity) of the given area (2D) / volume (3D) at angle θ.
+
+    Returns the contact angle [deg], cap radius R, height R(1 − cos θ) and base half-width
+    (2D) / base radius (3D) R sin θ [m]."""
+    th = math.radians(theta_deg)
+    R = (volume / cap_volume(1.0, th, dim)) ** (1.0 / dim)
+    return {"angle": float(theta_deg), "radius": R, "height": R * (1.0 - math.cos(th)),
+            "base": R * math.sin(th)}
+
+
+def build(cfg, der):
+    dim = cfg["dim"]
+    dx, h = der.dx, der.h
+    R0 = cfg["geometry.radius"]
+    x = centred_lattice(R0, dx, dim)
+    x = x[(x[:, -1] > 0) & ((x ** 2).sum(1) < R0 * R0)]
+    vol = len(x) * dx ** dim
+    eq = exact(vol, cfg["wall.contact_angle_deg"], dim)
+    W = cfg["geometry.wall_width"]
+    if W is None:
+        W = max(1.5 * 2.0 * eq["base"] + 4.0 * h, 2.0 * R0 + 4.0 * h)
+    nl = wall_layers(h, dx)
+    n = int(math.ceil(0.5 * W / dx))
+    lo = [-n * dx] * (dim - 1) + [-nl * dx]
+    hi = [n * dx] * (dim - 1) + [0.0]
+    wall = lattice(lo, hi, dx)
+    xs = np.concatenate([x, wall])
+    kind = np.concatenate([np.full(len(x), FLUID), np.full(len(wall), WALL)]).astype(np.int8)
+    top = max(2.0 * eq["height"], 2.0 * R0) + 4.0 * h
+    margin = 4.0 * h
+    box = Box([-n * dx - margin] * (dim - 1) + [-nl * dx - margin],
+              [n * dx + margin] * (dim - 1) + [top + margin], [False] * dim, dim)
+    return Setup(xs, np.zeros_like(xs), kind, box,
+                 info={"wall_level": 0.0, "volume": vol, **eq})

@@ -1,0 +1,226 @@
+"""File-level capillary metrics (`isph measure oscillation|fluctuation|contact_angle|rise|
+laplace`) on synthetic run files whose answer is known, plus the Kirkwood–Buff λ check on
+a lattice slab.  No time stepping: fast.
+"""
+import json
+import math
+
+import numpy as np
+import pytest
+
+from isph import config
+from isph.cli import main
+from isph.io import Frame, RunFile
+from isph.kinds import FLUID, WALL
+from isph.measure import METRICS
+from isph.measure.capillary import slab_surface_tension
+from isph.run import build
+from isph.scenes.base import centred_lattice, lattice
+from isph.setup import derive
+
+KEYS = {
+    "oscillation": ["period", "period_exact", "period_error", "sigma_measured", "overdamped",
+                    "period_err", "decay_rate", "decay_rate_exact", "R"],
+    "contact_angle": ["angle_paper", "angle_capfit", "angle_expected", "error_deg",
+                      "error_capfit_deg", "angle_paper_late_mean", "n_below_wall"],
+    "rise": ["height_bottom", "height_mean", "jurin_bottom", "jurin_mean", "error",
+             "error_bottom", "outer_level", "paper_analytic", "paper_sph"],
+    "laplace": ["dp", "dp_exact", "error", "p_centre_raw", "p_virial", "p_virial_implied",
+                "sigma_implied"],
+    "fluctuation": ["t", "fluctuation", "fluctuation_mean"],
+}
+
+
+def write_run(path, cfg, frames):
+    """frames: list of (t, x, v, p_phys, kind); p_raw = p_phys − P_v on the fluid."""
+    der = derive(cfg)
+    w = RunFile(path, cfg, cfg["scene"], cfg["dim"])
+    for k, (t, x, v, p, kind) in enumerate(frames):
+        p_raw = p.copy()
+        p_raw[kind == FLUID] -= der.p_virial
+        w.write_frame(Frame(t=t, step=k, dt=0.01, x=x, v=v, p=p, p_raw=p_raw, kind=kind,
+                            id=np.arange(len(x)), a=np.zeros_like(x), a_star=np.zeros_like(x)))
+    w.finish("ok")
+    return der
+
+
+def test_metrics_registered():
+    for name in KEYS:
+        assert name in METRICS
+
+
+def _ellipse_frames(cfg, T, gamma, eps, n=240, t_end=7.0):
+    """A lattice disc stretched area-preservingly: a_x/R = 1 + ε e^{−γt} cos(2πt/T)."""
+    der = derive(cfg)
+    R = 0.9
+    x0 = centred_lattice(R, der.dx, 2)
+    x0 = x0[(x0 ** 2).sum(1) < R * R]
+    kind = np.full(len(x0), FLUID, dtype=np.int8)
+    out = []
+    for t in np.linspace(0.0, t_end, n):
+        s = 1.0 + eps * math.exp(-gamma * t) * math.cos(2 * math.pi * t / T)
+        x = x0 * np.array([s, 1.0 / s])
+        out.append((t, x, np.zeros_like(x), np.zeros(len(x)), kind))
+    return out
+
+
+def test_oscillation_metric_recovers_period_sigma_and_decay(tmp_path):
+    cfg = config.resolve({"scene": "oscillating_drop"}, {"numerics.dx": 0.05})
+    T, gamma = 2.5, 0.15
+    path = str(tmp_path / "osc.h5")
+    write_run(path, cfg, _ellipse_frames(cfg, T, gamma, 0.1))
+    r = METRICS["oscillation"](path)
+    for k in KEYS["oscillation"]:
+        assert k in r
+    assert r["period"] == pytest.approx(T, rel=0.005)
+    assert not r["overdamped"]
+    # σ from Eq. 26 inverted with the particles' equal-area radius
+    R = r["R"]
+    assert r["sigma_measured"] == pytest.approx(2 * math.pi ** 2 * R ** 3 / (3 * T ** 2), rel=0.01)
+    assert r["period_error"] == pytest.approx(T / r["period_exact"] - 1, abs=0.01)
+    # envelope of a_x − a_y ≈ 2εR e^{−γt} (to O(ε²)): rate within 10 %
+    assert r["decay_rate"] == pytest.approx(gamma, rel=0.1)
+    assert r["decay_rate_exact"] == pytest.approx(4 * 0.001 / R ** 2, rel=1e-9)
+
+
+def test_oscillation_metric_overdamped(tmp_path):
+    """A drop that relaxes without overshoot: no period is invented."""
+    cfg = config.resolve({"scene": "oscillating_drop"}, {"numerics.dx": 0.05})
+    frames = _ellipse_frames(cfg, 1e9, 0.0, 0.1, n=60)  # cos ≈ 1: stays stretched…
+    for k, (t, x, v, p, kind) in enumerate(frames):  # …then decays monotonically
+        s = 1.0 + 0.1 * math.exp(-2.0 * t)
+        c = centred_lattice(0.9, 0.05, 2)
+        c = c[(c ** 2).sum(1) < 0.81]
+        frames[k] = (t, c * np.array([s, 1 / s]), v, p, kind)
+    path = str(tmp_path / "od.h5")
+    write_run(path, cfg, frames)
+    r = METRICS["oscillation"](path)
+    assert r["overdamped"] is True
+    assert r["period"] is None and r["sigma_measured"] is None
+    assert r["period_message"]
+    json.dumps(r)  # no NaN sneaks into the JSON
+
+
+def test_laplace_metric(tmp_path):
+    cfg = config.resolve({"scene": "static_drop"}, {"numerics.dx": 0.05})
+    der, s = build(cfg)
+    R = s.info["R"]
+    frames = []
+    for t in np.linspace(0, 10, 21):
+        p = np.full(len(s.x), 1.0 / R)  # physical pressure σ/R everywhere inside
+        frames.append((t, s.x, np.zeros_like(s.x), p, s.kind))
+    path = str(tmp_path / "lap.h5")
+    write_run(path, cfg, frames)
+    r = METRICS["laplace"](path)
+    assert r["dp_exact"] == pytest.approx(1.0 / R)
+    assert r["error"] == pytest.approx(0.0, abs=1e-12)
+    assert r["p_virial_implied"] == pytest.approx(der.p_virial)
+    assert r["p_centre_raw"] == pytest.approx(1.0 / R - der.p_virial)
+    assert r["sigma_implied"] == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("hr", [3.0, 3.75])
+def test_kirkwood_buff_lambda_on_a_lattice_slab(hr):
+    """σ of Eqs. 20–21 (λ by quadrature) against the pair-force stress summed over a
+    perfect lattice slab: they agree within 3 % (measured 0.981 at h/Δx = 3, 1.021 at
+    3.75: the lattice sum vs the continuum integral).  With zero ISPH pressure the SPH
+    pressure term adds nothing."""
+    cfg = config.resolve({"scene": "static_drop", "geometry": {"shape": "slab"}},
+                         {"numerics.dx": 0.05, "numerics.h_ratio": hr})
+    der, s = build(cfg)
+    st = slab_surface_tension(s.x, np.zeros(len(s.x)), float(s.box.lengths[0]), der)
+    assert st["pair"] == pytest.approx(1.0, abs=0.03)
+    assert st["pressure"] == 0.0
+
+
+def test_slab_pressure_contribution_sign():
+    """A uniform ISPH pressure P up to a sharp surface makes the symmetric SPH pressure
+    force a repulsive pair force: it *lowers* σ, by 2P∫r²W dr ≈ 0.21 P h in 2D
+    (Wendland C2; lattice sum within 10 %)."""
+    cfg = config.resolve({"scene": "static_drop", "geometry": {"shape": "slab"}},
+                         {"numerics.dx": 0.05, "numerics.h_ratio": 3.0})
+    der, s = build(cfg)
+    P = 10.0
+    st = slab_surface_tension(s.x, np.full(len(s.x), P), float(s.box.lengths[0]), der)
+    assert st["pressure"] == pytest.approx(-0.2122 * P * der.h, rel=0.1)
+
+
+def _cap(theta_deg, R, dx, dim):
+    """Lattice points inside a circular/spherical cap of contact angle θ on z = 0."""
+    th = math.radians(theta_deg)
+    zc = -R * math.cos(th)
+    x = centred_lattice(R + abs(zc), dx, dim)
+    x = x[x[:, -1] > 0]
+    c = np.zeros(dim)
+    c[-1] = zc
+    return x[np.linalg.norm(x - c, axis=1) < R]
+
+
+@pytest.mark.parametrize("theta", [60.0, 120.0])
+def test_contact_angle_metric_on_a_cap(tmp_path, theta):
+    """Cap fit within 3° (module doc: ≈ 0.5Δx/(R sin θ) rad); the paper's six-particle
+    line is the array function's, unchanged (on a staircase it is off by up to ~15°:
+    104.7° for this 120° cap, 2D, R = 24Δx)."""
+    from isph.measure.contact_angle import contact_angle_paper
+    cfg = config.resolve({"scene": "sessile_drop", "wall": {"contact_angle_deg": theta}},
+                         {"numerics.dx": 0.05})
+    der, s = build(cfg)
+    cap = _cap(theta, 1.2, der.dx, 2)
+    wall = s.x[s.kind == WALL]
+    x = np.concatenate([cap, wall])
+    kind = np.concatenate([np.full(len(cap), FLUID), np.full(len(wall), WALL)]).astype(np.int8)
+    frames = [(t, x, np.zeros_like(x), np.zeros(len(x)), kind) for t in (0.0, 1.0, 2.0)]
+    path = str(tmp_path / "cap.h5")
+    write_run(path, cfg, frames)
+    r = METRICS["contact_angle"](path)
+    assert r["angle_expected"] == theta
+    assert r["angle_capfit"] == pytest.approx(theta, abs=3.0)
+    assert r["angle_paper"] == pytest.approx(contact_angle_paper(cap, 0.0, der.dx, der.h).angle)
+    assert r["error_deg"] == pytest.approx(r["angle_paper"] - theta)
+    assert r["n_below_wall"] == 0
+
+
+def test_rise_metric_on_a_flat_column(tmp_path):
+    """Reservoir at y = D' and a flat column 2 mm higher in the slot: both heights 2 mm
+    (± Δx/2, the strip tops), compared with Jurin for the configured liquid."""
+    dx = 6.25e-5
+    cfg = config.resolve({"scene": "capillary_rise", "initial": {"column_height": 2e-3}},
+                         {"numerics.dx": dx})
+    der, s = build(cfg)
+    path = str(tmp_path / "rise.h5")
+    write_run(path, cfg, [(t, s.x, np.zeros_like(s.x), np.zeros(len(s.x)), s.kind)
+                          for t in (0.0, 0.1)])
+    r = METRICS["rise"](path)
+    assert r["outer_level"] == pytest.approx(1e-3, abs=1e-9)
+    assert r["height_bottom"] == pytest.approx(2e-3, abs=1e-9)
+    assert r["height_mean"] == pytest.approx(2e-3, abs=1e-9)
+    assert r["jurin_bottom"] == pytest.approx(5.0108e-3, rel=1e-3)
+    assert r["error"] == pytest.approx(2e-3 / r["jurin_mean"] - 1)
+    assert r["paper_analytic"] == pytest.approx(5.01e-3)
+    assert r["paper_sph"] == pytest.approx(5.12e-3)
+
+
+def test_fluctuation_metric_matches_array_function(tmp_path):
+    from isph.measure.fluctuation import fluctuation_energy
+    cfg = config.resolve({"scene": "oscillating_drop"}, {"numerics.dx": 0.1})
+    der, s = build(cfg)
+    rng = np.random.default_rng(1)
+    frames = []
+    for t in (0.0, 0.5, 1.0):
+        v = t * (np.column_stack([-s.x[:, 0], s.x[:, 1]]) + 0.3 * rng.normal(size=s.x.shape))
+        frames.append((t, s.x, v, np.zeros(len(s.x)), s.kind))
+    path = str(tmp_path / "fl.h5")
+    write_run(path, cfg, frames)
+    r = METRICS["fluctuation"](path)
+    assert r["fluctuation"][0] is None  # at rest: Ê′ undefined, not 0
+    ref = fluctuation_energy(s.x, frames[2][2], der.m, der.rho, der.h, 2)
+    assert r["fluctuation"][2] == pytest.approx(ref)
+
+
+def test_cli_measure_json(tmp_path, capsys):
+    cfg = config.resolve({"scene": "oscillating_drop"}, {"numerics.dx": 0.05})
+    path = str(tmp_path / "osc.h5")
+    write_run(path, cfg, _ellipse_frames(cfg, 2.5, 0.1, 0.1, n=120))
+    assert main(["measure", "oscillation", path, "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["period"] == pytest.approx(2.5, rel=0.01)
