@@ -4,10 +4,12 @@ Each metric is a function ``f(path) -> dict`` of plain numbers/lists (JSON-able)
 registered in :data:`METRICS`.  The array-level functions live in the submodules.
 """
 from . import capillary as _capillary
+from . import bridge as _bridge
 from . import core as _core
 from . import crown as _crown
 
 METRICS = {
+    "bridge": _bridge.measure_bridge,
     "contact_angle": _capillary.measure_contact_angle,
     "fluctuation": _capillary.measure_fluctuation,
     "laplace": _capillary.measure_laplace,

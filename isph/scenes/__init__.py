@@ -11,6 +11,7 @@ SCENES = {
     "elliptical_drop": "isph.scenes.elliptical_drop",
     "hydrostatic_tank": "isph.scenes.hydrostatic_tank",
     "sphere_in_box": "isph.scenes.sphere_in_box",
+    "liquid_bridge": "isph.scenes.liquid_bridge",
     "splash_crown": "isph.scenes.splash_crown",
     "oscillating_drop": "isph.scenes.oscillating_drop",
     "static_drop": "isph.scenes.static_drop",

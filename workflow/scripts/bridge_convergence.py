@@ -1,0 +1,44 @@
+"""Resolution study: v_c (bracket mid-point) at three dx, Richardson extrapolation to
+dx -> 0 (isph.measure.bridge.richardson), table + figure."""
+import json
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from isph.measure.bridge import richardson  # noqa: E402
+
+sm = snakemake  # noqa: F821
+rows = []
+for f in sm.input.brackets:
+    with open(f) as fh:
+        rows.append(json.load(fh))
+tab = pd.DataFrame(rows).sort_values("dx", ascending=False)
+v0, p = richardson(tab["dx"].values, tab["v_c"].values)
+refs = sm.params.references
+res = {"dx": tab["dx"].tolist(), "v_c": tab["v_c"].tolist(), "lo": tab["lo"].tolist(),
+       "hi": tab["hi"].tolist(), "v_c_extrapolated": v0, "order": p, **refs}
+tab.assign(v_c_extrapolated=v0, order=p).to_csv(sm.output.csv, index=False)
+with open(sm.output.json, "w") as fh:
+    json.dump(res, fh, indent=1)
+fig, ax = plt.subplots(figsize=(5, 3.6))
+dx = tab["dx"].values * 1e6
+ax.errorbar(dx, tab["v_c"], yerr=[tab["v_c"] - tab["lo"], tab["hi"] - tab["v_c"]], fmt="o",
+            capsize=3, label="search bracket")
+if np.isfinite(v0):
+    ax.plot([0], [v0], "k*", ms=10, label=f"Richardson {v0:.2f} m/s (p = {p:.2f})")
+for name, v, ls in (("paper", refs["paper"], "-"), ("Kan et al.", refs["kan2015"], "--"),
+                    ("Ennis (paper)", refs["ennis_paper"], ":")):
+    ax.axhline(v, color="0.4", ls=ls, lw=1, label=f"{name} {v} m/s")
+ax.set_xlabel("dx [um]")
+ax.set_ylabel("critical velocity [m/s]")
+ax.set_xlim(left=-0.05)
+ax.legend(fontsize=7)
+fig.tight_layout()
+fig.savefig(sm.output.png, dpi=130)
+fig.savefig(sm.output.pdf)
+with open(sm.log[0], "w") as log:
+    print(json.dumps(res), file=log)
