@@ -22,7 +22,8 @@ KEYS = {
     "oscillation": ["period", "period_exact", "period_error", "sigma_measured", "overdamped",
                     "period_err", "decay_rate", "decay_rate_exact", "R"],
     "contact_angle": ["angle_paper", "angle_capfit", "angle_expected", "error_deg",
-                      "error_capfit_deg", "angle_paper_late_mean", "n_below_wall"],
+                      "error_capfit_deg", "angle_paper_late_mean", "n_below_wall", "wall_gap",
+                      "detached"],
     "rise": ["height_bottom", "height_mean", "jurin_bottom", "jurin_mean", "error",
              "error_bottom", "outer_level", "paper_analytic", "paper_sph"],
     "laplace": ["dp", "dp_exact", "error", "p_centre_raw", "p_virial", "p_virial_implied",
@@ -70,7 +71,7 @@ def test_oscillation_metric_recovers_period_sigma_and_decay(tmp_path):
     path = str(tmp_path / "osc.h5")
     write_run(path, cfg, _ellipse_frames(cfg, T, gamma, 0.1))
     r = METRICS["oscillation"](path)
-    for k in KEYS["oscillation"]:
+    for k in KEYS["oscillation"] + ["period_halfcycle"]:
         assert k in r
     assert r["period"] == pytest.approx(T, rel=0.005)
     assert not r["overdamped"]
@@ -177,7 +178,8 @@ def test_contact_angle_metric_on_a_cap(tmp_path, theta):
     assert r["angle_capfit"] == pytest.approx(theta, abs=3.0)
     assert r["angle_paper"] == pytest.approx(contact_angle_paper(cap, 0.0, der.dx, der.h).angle)
     assert r["error_deg"] == pytest.approx(r["angle_paper"] - theta)
-    assert r["n_below_wall"] == 0
+    assert r["n_below_wall"] == 0 and not r["detached"]
+    assert r["wall_gap"] == pytest.approx(0.0, abs=1e-12)
 
 
 def test_rise_metric_on_a_flat_column(tmp_path):

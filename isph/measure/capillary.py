@@ -103,6 +103,11 @@ def measure_oscillation(path):
         4ν/R² (2D) / 5ν/R² (3D) [1/s];  decay_ratio : decay_rate/decay_rate_exact
     overdamped : bool, no complete oscillation (paper Fig. 4c)
     period_message : why the period is None, if it is
+    period_halfcycle : 2 × the mean spacing of consecutive zero crossings (either
+        direction, same Schmitt trigger) [s]; needs only two crossings, so it still reads a
+        strongly damped drop whose ``period`` is None (then it is the only estimate; it is
+        biased by an offset of the mean, which same-direction spacings cancel)
+    period_halfcycle_error : period_halfcycle/period_exact − 1
     """
     from ..scenes.oscillating_drop import exact
     cfg, der, frames = _load(path)
@@ -124,7 +129,8 @@ def measure_oscillation(path):
                 "period_exact": ex["period"], "decay_rate_exact": ex["decay_rate"]})
     keys = ("period", "period_err", "period_fft", "period_fft_err", "period_zc",
             "period_zc_err", "n_periods", "n_crossings", "period_error", "sigma_measured",
-            "sigma_ratio", "decay_rate", "decay_rate_err", "decay_ratio")
+            "sigma_ratio", "decay_rate", "decay_rate_err", "decay_ratio", "period_halfcycle",
+            "period_halfcycle_error")
     out.update({k: None for k in keys})
     out["period_message"] = ""
     if len(t) >= 8:
@@ -132,10 +138,11 @@ def measure_oscillation(path):
         out["n_crossings"] = pr.n_crossings
         out["n_periods"] = _num(pr.n_periods)
         if pr.ok:
-            out.update({"period": pr.period, "period_err": _num(pr.period_err),
-                        "period_fft": pr.period_fft, "period_fft_err": _num(pr.period_fft_err),
+            out.update({"period": _num(pr.period), "period_err": _num(pr.period_err),
+                        "period_fft": _num(pr.period_fft),
+                        "period_fft_err": _num(pr.period_fft_err),
                         "period_zc": _num(pr.period_zc), "period_zc_err": _num(pr.period_zc_err),
-                        "period_error": pr.period / ex["period"] - 1.0})
+                        "period_error": _num(pr.period / ex["period"] - 1.0)})
             sm = float(_osc.sigma_from_period(pr.period, R, der.rho, dim))
             out["sigma_measured"] = sm
             out["sigma_ratio"] = sm / der.sigma
@@ -143,11 +150,16 @@ def measure_oscillation(path):
             out["period_message"] = pr.message
         dr = _osc.decay_rate(t, s, reference=0.0, strict=False)
         if dr.ok:
-            out["decay_rate"] = dr.rate
+            out["decay_rate"] = _num(dr.rate)
             out["decay_rate_err"] = _num(dr.rate_err)
             if ex["decay_rate"] > 0:
-                out["decay_ratio"] = dr.rate / ex["decay_rate"]
+                out["decay_ratio"] = _num(dr.rate / ex["decay_rate"])
         out["overdamped"] = _osc.overdamped(t, s, reference=0.0)
+        times, _ = _osc._crossings(t, s, 0.1)
+        if times.size >= 2:
+            th = 2.0 * float(np.mean(np.diff(times)))
+            out["period_halfcycle"] = th
+            out["period_halfcycle_error"] = th / ex["period"] - 1.0
     else:
         out["period_message"] = f"only {len(t)} frames: need at least 8"
         out["overdamped"] = None
@@ -205,20 +217,29 @@ def measure_fluctuation(path, max_frames=200):
 
 # ------------------------------------------------------------------------- contact angle
 def _angles(fr, der, wall_level):
-    """(paper angle, cap-fit angle, particles below the wall) of one frame."""
+    """(paper angle, cap-fit angle, particles below the wall, wall gap) of one frame.
+
+    The wall row that locates the contact point is the liquid within
+    max(1, gap/Δx + 1/2)·Δx of the wall, gap = lowest liquid centre − Δx/2: the pressure
+    of the wall particles can hold the first liquid row off the lattice position Δx/2."""
     x = fr.x[_fluid(fr)]
     below = x[:, -1] < wall_level - 0.5 * der.dx
     x = x[~below]
+    gap = float(x[:, -1].min() - wall_level - 0.5 * der.dx)
+    if gap > der.dx:  # lowest row more than 1.5 Δx up: the drop has left the wall
+        return None, None, int(np.count_nonzero(below)), gap
+    band = max(1.0, gap / der.dx + 0.5 + 1e-6)
     surf = _ca.surface_particles(x, der.dx, der.h, wall_level=wall_level)
     try:
-        paper = _ca.contact_angle_paper(x, wall_level, der.dx, der.h, surface=surf).angle
+        paper = _ca.contact_angle_paper(x, wall_level, der.dx, der.h, surface=surf,
+                                        wall_band=band).angle
     except ValueError:
         paper = None
     try:
         cap = _ca.contact_angle_capfit(x, wall_level, der.dx, der.h, surface=surf).angle
     except ValueError:
         cap = None
-    return paper, cap, int(np.count_nonzero(below))
+    return paper, cap, int(np.count_nonzero(below)), gap
 
 
 def measure_contact_angle(path, max_frames=40):
@@ -245,18 +266,23 @@ def measure_contact_angle(path, max_frames=40):
     n_below_wall, n_below_wall_max : liquid particles more than Δx/2 below the wall plane
         (penetrated into the wall), last frame and worst frame; they are left out of the
         angle measurements
+    wall_gap : lowest liquid particle centre − Δx/2 above the wall, last frame [m] (0 on
+        the lattice; > 0 when the drop is held off the wall or lifts off)
+    detached : the last frame's lowest liquid row is more than 1.5Δx above the wall (the
+        drop left it; its angles are None)
     """
     cfg, der, frames = _load(path)
     wall_level = 0.0
     expected = float(cfg["wall.contact_angle_deg"])
     series = _subsample(frames, max_frames)
-    ts, ap, ac, nb = [], [], [], []
+    ts, ap, ac, nb, gaps = [], [], [], [], []
     for fr in series:
-        p, c, b = _angles(fr, der, wall_level)
+        p, c, b, g = _angles(fr, der, wall_level)
         ts.append(fr.t)
         ap.append(p)
         ac.append(c)
         nb.append(b)
+        gaps.append(g)
     p_last, c_last = ap[-1], ac[-1]
     t_last = frames[-1].t
     late_p = np.array([v for t, v in zip(ts, ap) if v is not None and t >= LATE_FRACTION * t_last])
@@ -273,7 +299,8 @@ def measure_contact_angle(path, max_frames=40):
            "angle_capfit_late_std": stat(late_c, np.std),
            "t": _nums(ts), "angles_paper": [_num(v) for v in ap],
            "angles_capfit": [_num(v) for v in ac], "n_below_wall": nb[-1],
-           "n_below_wall_max": max(nb)}
+           "n_below_wall_max": max(nb), "wall_gap": gaps[-1],
+           "detached": bool(gaps[-1] > der.dx)}
     out["error_late_deg"] = (_num(out["angle_paper_late_mean"] - expected)
                              if out["angle_paper_late_mean"] is not None else None)
     out.update(measure_status(path))
@@ -329,11 +356,11 @@ def measure_rise(path, max_frames=60):
     late = hm[tt >= LATE_FRACTION * t_last]
     drift = (late[-1] - late[0]) / late[-1] if late.size > 1 and late[-1] != 0 else None
     row = PAPER_TABLE1_MM.get(round(w * 1e3, 2))
-    out = {"height_bottom": last["meniscus_bottom"], "height_mean": last["mean_column"],
+    out = {"height_bottom": _num(last["meniscus_bottom"]), "height_mean": _num(last["mean_column"]),
            "height_contact": _num(last["contact_line"]),
-           "jurin_bottom": ex["height_bottom"], "jurin_mean": ex["height_mean"],
-           "error": last["mean_column"] / ex["height_mean"] - 1.0,
-           "error_bottom": last["meniscus_bottom"] / ex["height_bottom"] - 1.0,
+           "jurin_bottom": _num(ex["height_bottom"]), "jurin_mean": _num(ex["height_mean"]),
+           "error": _num(last["mean_column"] / ex["height_mean"] - 1.0),
+           "error_bottom": _num(last["meniscus_bottom"] / ex["height_bottom"] - 1.0),
            "outer_level": last["outer_level"], "outer_level_std": last["outer_level_std"],
            "width": w, "capillary_length": lay["capillary_length"], "theta_deg": theta,
            "sigma": der.sigma, "t": _nums(tt), "heights_mean": _nums(hm),

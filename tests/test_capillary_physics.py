@@ -1,0 +1,187 @@
+"""Pairwise-force capillarity end to end: small runs against the paper's references.
+
+CI-sized versions of the studies of paper §3.1–3.3 (each ≤ ~60 s on one core).  The
+full-resolution runs are the Snakemake pipeline's; the numbers quoted below come from
+runs made with the YAML files in config/scenes (see the commit that added this file).
+
+What holds, and is asserted:
+* the virial pressure of Eqs. 22–23 (sign and size): a flat slab's bulk ISPH pressure is
+  −P_v within 1 % (measured +0.6 % at Δx = 0.05, h/Δx = 3.75; −0.65 % at Δx = 0.1,
+  h/Δx = 3, the CI case);
+* λ of Eqs. 20–21: the pair-force stress of the simulated slab gives σ within 5 %
+  (measured 1.037 σ at h/Δx = 3.75, 0.961 σ at h/Δx = 3);
+* a drop oscillates at h/Δx = 3.75 and over-damps at h/Δx = 1.25 (paper Fig. 4c).
+
+What does not hold, and is marked ``xfail(strict=True)`` so that a fix shows up: the
+*effective* surface tension is ≈ 0.5 σ.  The ISPH pressure in the liquid is
+≈ −P_v ≈ 6.4 σ/(2h) (it holds the cohesion of the pair force), and the symmetric SPH
+pressure force of Eq. 3, −m Σ (p_a + p_b)/ρ² ∇W, is then a repulsive pair force
+∝ p W′(r); in the surface layer it is anisotropic and contributes a *negative* surface
+tension, −0.48 σ on the 2D slab, −0.61 σ on the 3D slab (uniform-pressure estimate
+−2P∫r²W dr = −0.68 σ in 2D, for any h/Δx and Δx).  Consequences measured: 2D drop
+period +55 % (A/Δx = 20), +42 % (A/Δx = 40), ≈ +54 % from the half-cycles at A/Δx = 80
+(too damped for a full period) against Eq. 26 — σ from the period 0.42–0.49 σ; 3D drop
++83 % (A/Δx = 20, h/Δx = 3; 0.30 σ); 2D static-drop Laplace jump −57 % (0.43 σ/R).
+Refining Δx does not remove it, nor does Δt (period within 2 % for Δt × 1, ½, ¼).
+(The 3D static drop at R/Δx = 7.4, h/Δx = 3 happens to give 2σ/R within 1.4 %.)
+"""
+import math
+
+import numpy as np
+import pytest
+
+from isph import config
+from isph.measure import METRICS
+from isph.run import run
+
+pytestmark = pytest.mark.slow
+
+
+def _run(tmp_path, name, raw, **over):
+    cfg = config.resolve(raw, over)
+    path = str(tmp_path / f"{name}.h5")
+    status, msg, sim = run(cfg, out=path, progress=False)
+    assert status == "ok", msg
+    return path
+
+
+@pytest.fixture(scope="module")
+def slab(tmp_path_factory):
+    """Flat slab, 2D, 32 × 32 particles at h/Δx = 3 (≈ 10 s).  32 rows leave a bulk
+    farther than 2h from both surfaces (16 rows gave +1.9 %: the layers overlap)."""
+    return _run(tmp_path_factory.mktemp("slab"), "slab",
+                {"scene": "static_drop", "geometry": {"shape": "slab", "side": 3.2}},
+                **{"numerics.dx": 0.1, "numerics.h_ratio": 3.0, "numerics.t_end": 2.0,
+                   "output.every": 0.1})
+
+
+def test_virial_pressure_on_a_flat_slab(slab):
+    """Bulk p_ISPH − p_o = −P_v (Eqs. 22–23, n² and the sign of the cohesive pair force):
+    the slab has no curvature, so any Δp is an error of the virial term."""
+    r = METRICS["laplace"](slab)
+    assert r["p_virial"] < 0  # cohesive
+    assert abs(r["virial_error"]) < 0.01
+
+
+def test_lambda_on_the_simulated_slab(slab):
+    """Kirkwood–Buff λ (Eqs. 20–21) on the relaxed particle configuration: the pair-force
+    stress alone gives σ within 5 % (lattice slab: 0.98 σ at h/Δx = 3)."""
+    r = METRICS["laplace"](slab)
+    assert r["sigma_pair"] == pytest.approx(1.0, abs=0.05)
+    assert r["sigma_pressure"] < 0  # the SPH pressure term lowers σ (module doc)
+
+
+@pytest.mark.xfail(strict=True, reason="symmetric SPH pressure force with p ≈ −P_v adds "
+                   "≈ −0.48σ (slab); mechanical σ = 0.56σ (h/Δx = 3.75), 0.48σ (h/Δx = 3)")
+def test_mechanical_surface_tension_is_sigma(slab):
+    r = METRICS["laplace"](slab)
+    assert r["sigma_mechanical"] == pytest.approx(1.0, abs=0.05)
+
+
+@pytest.fixture(scope="module")
+def drop20(tmp_path_factory):
+    """2D oscillating drop at A/Δx = 20, h/Δx = 3.75, two Eq.-26 periods… (≈ 10 s)."""
+    return _run(tmp_path_factory.mktemp("osc"), "osc20", {"scene": "oscillating_drop"},
+                **{"numerics.dx": 0.1, "numerics.t_end": 6.6, "output.every": 0.04})
+
+
+def test_drop_oscillates_at_high_smoothing_resolution(drop20):
+    r = METRICS["oscillation"](drop20)
+    assert r["overdamped"] is False
+    assert r["period"] is not None and r["n_periods"] >= 1.5
+    assert r["period_err"] < 0.02 * r["period"]  # the period itself is well measured
+
+
+@pytest.mark.xfail(strict=True, reason="effective σ ≈ 0.42σ at A/Δx = 20: period +55 % "
+                   "(+42 % at A/Δx = 40); see module doc")
+def test_drop_period_matches_rayleigh(drop20):
+    """Eq. 26 within 10 % at A/Δx = 20: the paper shows A/Δx = 40…160 alike (Fig. 4a), and
+    our A/Δx = 20 → 40 change of the period is 7 %, so a resolution error beyond 10 % at
+    A/Δx = 20 would be the model's, not the discretisation's."""
+    r = METRICS["oscillation"](drop20)
+    assert abs(r["period_error"]) < 0.10
+
+
+def test_drop_overdamps_at_low_smoothing_resolution(tmp_path):
+    """Paper Fig. 4c: below h/Δx ≈ 2.75 the drop 'damps within the first oscillation'."""
+    p = _run(tmp_path, "osc_h125", {"scene": "oscillating_drop"},
+             **{"numerics.dx": 0.1, "numerics.h_ratio": 1.25, "numerics.t_end": 6.6,
+                "output.every": 0.04})
+    r = METRICS["oscillation"](p)
+    assert r["overdamped"] is True
+    assert r["period"] is None
+
+
+@pytest.mark.xfail(strict=True, reason="Laplace jump −57 % at A/Δx = 40 (0.43σ/R), same "
+                   "cause as the period; see module doc")
+def test_static_drop_laplace_jump(tmp_path):
+    p = _run(tmp_path, "static", {"scene": "static_drop"},
+             **{"numerics.dx": 0.1, "numerics.h_ratio": 3.0, "numerics.t_end": 6.0})
+    r = METRICS["laplace"](p)
+    assert abs(r["error"]) < 0.05
+
+
+@pytest.fixture(scope="module")
+def sessile(tmp_path_factory):
+    """2D sessile drops, R₀/Δx = 10, h/Δx = 3, at 30°, 60° and 90° (≈ 5 s each)."""
+    d = tmp_path_factory.mktemp("sessile")
+    return {th: _run(d, f"ses{th:g}", {"scene": "sessile_drop",
+                                       "wall": {"contact_angle_deg": th}},
+                     **{"numerics.dx": 0.1, "numerics.h_ratio": 3.0, "numerics.t_end": 6.0,
+                        "output.every": 0.2})
+            for th in (30.0, 60.0, 90.0)}
+
+
+def test_sessile_drop_wetting_orders_the_angles(sessile):
+    """Eq. 24's s_ls controls the wetting in the right direction: the drop stays on the wall
+    and a more wetting wall gives a smaller angle, by either method."""
+    r = {th: METRICS["contact_angle"](p) for th, p in sessile.items()}
+    for th in r:
+        assert not r[th]["detached"]
+        assert r[th]["angle_capfit"] is not None and r[th]["angle_paper_late_mean"] is not None
+    for key in ("angle_capfit", "angle_paper_late_mean"):
+        assert r[30.0][key] < r[60.0][key] < r[90.0][key]
+
+
+def test_sessile_drop_paper_method_at_ci_resolution(sessile):
+    """Paper §3.2 target, the paper's six-particle method (late mean): within 3° of Eq. 24
+    at 30° and 60° at this resolution (measured 30.6° ± 2.1°, 62.0° ± 1.7°).  Not a
+    converged result: at R₀/Δx = 20, h/Δx = 3.75 the same method reads 41.3° and 70.3°
+    (+11°), and the global shape (cap fit) says 58° and 92° here."""
+    for th in (30.0, 60.0):
+        r = METRICS["contact_angle"](sessile[th])
+        assert abs(r["error_late_deg"]) < 3.0
+
+
+@pytest.mark.xfail(strict=True, reason="90° reads 101° (paper's method; 104° at R₀/Δx = 20) "
+                   "and the drop's shape is not the Eq.-24 cap: cap fit 92° at 60°, 138° at 90° "
+                   "(the wall's pressure holds the liquid ≈ 0.7Δx off the wall; σ_lv ≈ 0.5σ)")
+def test_sessile_drop_shape_matches_eq24(sessile):
+    r60 = METRICS["contact_angle"](sessile[60.0])
+    r90 = METRICS["contact_angle"](sessile[90.0])
+    assert abs(r90["error_late_deg"]) < 3.0
+    assert abs(r60["angle_capfit_late_mean"] - 60.0) < 3.0
+
+
+@pytest.fixture(scope="module")
+def rise(tmp_path_factory):
+    """Capillary rise, w = 1 mm at Δx = 0.125 mm (8 particles across), h/Δx = 3.5, a
+    narrow periodic domain (6 mm) and 0.06 s (≈ 20 s)."""
+    return _run(tmp_path_factory.mktemp("rise"), "rise", {"scene": "capillary_rise"},
+                **{"numerics.dx": 1.25e-4, "geometry.width": 1.0e-3, "geometry.depth": 1.0e-3,
+                   "geometry.immersion": 5.0e-4, "geometry.domain_width": 6.0e-3,
+                   "numerics.t_end": 0.06, "output.every": 0.005})
+
+
+def test_capillary_rise_liquid_climbs(rise):
+    r = METRICS["rise"](rise)
+    assert 0.1e-3 < r["height_mean"] < r["jurin_mean"]
+    assert r["height_contact"] > r["height_bottom"]  # θ < 90°: concave meniscus
+
+
+@pytest.mark.xfail(strict=True, reason="rise −55 % here (1.17 mm vs 2.59 mm), −69 % at "
+                   "Δx = 0.0625 mm (0.79 mm): σ_eff cos θ_eff ≈ 0.3–0.45 σ cos θ (module doc)")
+def test_capillary_rise_matches_jurin(rise):
+    """Paper §3.3 target: within 3 % of Jurin with the meniscus correction."""
+    r = METRICS["rise"](rise)
+    assert abs(r["error"]) < 0.03
