@@ -9,6 +9,9 @@
 # wall.contact_angle_deg [deg]: theta of Eq. 24, s_ls = s_ll (1 + cos theta)/2.
 #   Paper's set: 30, 60, 90, 150.  For theta > 90 add gravity to keep the drop down, e.g.
 #   --set wall.contact_angle_deg=150 --set 'gravity=[0, -0.1]'  (Bond rho g R0^2/sigma = 0.1)
+#   (measured at this resolution: at 150 deg the drop jumps off with Bo = 0.1, and with
+#   Bo = 1 it comes back but rests ~3 dx above the wall on the wall particles' pressure:
+#   `isph measure contact_angle` then reports detached: true and no angle)
 #
 # Reference: apparent angle = theta (Eq. 24).
 # Measure: isph measure contact_angle FILE --json

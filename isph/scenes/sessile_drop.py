@@ -11,8 +11,11 @@ starts at rest, i.e. at a 90° contact angle.
 
 Wetting.  The liquid–wall strength is s_ls = s_ll (1 + cos θ)/2 (Eq. 24), with
 θ = ``wall.contact_angle_deg``.  For dewetting angles (θ > 90°) the paper applies gravity
-"to prevent it from bouncing off"; set ``gravity`` for those (the YAML files use a
-Bond number ρgR₀²/σ = 0.1) and leave it zero otherwise.
+"to prevent it from bouncing off"; set ``gravity`` for those (the YAML file suggests a
+Bond number ρgR₀²/σ = 0.1) and leave it zero otherwise.  Measured at R₀/Δx = 20,
+h/Δx = 3.75: at 150° the drop leaves the wall with Bo = 0.1, and with Bo = 1 it settles
+≈ 3Δx above it, held off by the wall particles' pressure (they carry the liquid's
+pressure, ≈ −P_v, through the Neumann condition); the metric reports it detached.
 
 Reference.  Without gravity the drop at rest is a circular cap of the drop's area /
 volume meeting the wall at θ (Eq. 24).  :func:`exact` gives its radius, height and base
