@@ -1,18 +1,42 @@
 """Cell-linked neighbour search producing a CSR neighbour list.
 
 The list is rebuilt every step (it doubles as the sparsity pattern of the pressure
-matrix).  Cells have edge ≥ 2h; along a periodic axis the minimum-image convention is
-used, and the number of cells is ≥ 1 with duplicate neighbour cells removed, so boxes
-down to 2·(2h) wide are handled.  Rows are built only for particles with
+matrix).  Algorithm:
+
+1. Cells of edge ≥ cutoff/m (``m = SUBDIV``, default 2, i.e. edge ≈ h) on the
+   particles' bounding box (non-periodic axes) or the period (periodic axes); a
+   particle's neighbours lie in the (2m+1)^d cells around its own.
+2. A counting sort by cell gives ``order``, and a cell-sorted, structure-of-arrays copy
+   of the positions ``xs`` (periodic axes wrapped into the box).  The cells of one x-row
+   of the stencil are contiguous in ``xs``, so a particle scans (2m+1)^(d-1) contiguous
+   runs (a periodic wrap splits a run in two, each with a constant image shift: no
+   per-pair minimum image).  Runs depend only on the cell, so they are computed once
+   per cell, not per particle.
+3. Count pass (a branch-free, vectorisable loop), prefix sum, fill pass.  The work is
+   split into chunks of equal particle count in sorted order; each row is written only
+   by its own chunk, so there are no races.
+
+Candidates per neighbour: (2m+1)^d/m^d over the ball volume, 6.4 → 3.7 in 3D and
+2.9 → 2.0 in 2D for m = 1 → 2.  Along a periodic axis shorter than 2m+1 cells every
+cell is visited once and that axis uses the minimum image per pair (slow path), so
+boxes down to 2 cut-offs wide are handled.  Rows are built only for particles with
 ``need_row[i]`` (fluid and rigid-body particles; static walls need none); every
-particle can appear as a neighbour.  Each row is written only by its own iteration of
-a ``prange`` loop (count pass, prefix sum, fill pass), so there are no races.
+particle can appear as a neighbour.  Within a row, neighbours come in cell-sorted order.
+
+Two compiled variants (serial and ``parallel=True``); below ``SERIAL_PAIRS`` expected
+pairs the serial one is used (waking threads costs more than it saves).
+:class:`NeighborSearch` keeps the output buffers between steps, so that a rebuild does
+not hold two lists at once.
 """
 import math
 
 import numpy as np
 
 from ._numba import njit, pnjit, prange
+
+SUBDIV = 2              # cells per cut-off length (stencil of (2·SUBDIV+1)^d cells)
+SERIAL_PAIRS = 300_000  # below this many expected pairs, build serially
+_CHUNKS_PER_THREAD = 4  # work chunks per thread (load balance)
 
 
 class Box:
@@ -57,164 +81,423 @@ def wrap_positions(x, lo, lengths):
                 x[i, k] = lo[k] + (x[i, k] - lo[k]) % lengths[k]
 
 
+# --------------------------------------------------------------------------- grid
 @njit
-def _grid(x, lo, hi, lengths, cutoff, d):
+def _grid(x, lo, lengths, cutoff, m):
+    """Grid origin gl, cell counts nc and edges cs (each (3,)); edges ≥ cutoff/m."""
+    n, d = x.shape
     gl = np.zeros(3)
     nc = np.ones(3, dtype=np.int64)
     cs = np.ones(3)
+    edge = cutoff / m * (1.0 + 1e-12)  # a pair at r < cutoff is never > m cells apart
     for k in range(d):
         if lengths[k] > 0.0:
             gl[k] = lo[k]
-            nc[k] = max(1, int(math.floor(lengths[k] / cutoff)))
+            nc[k] = max(1, int(math.floor(lengths[k] / edge)))
             cs[k] = lengths[k] / nc[k]
         else:
             mn = x[0, k]
             mx = x[0, k]
-            for i in range(x.shape[0]):
+            for i in range(n):
                 mn = min(mn, x[i, k])
                 mx = max(mx, x[i, k])
             gl[k] = mn
-            nc[k] = max(1, int(math.floor((mx - mn) / cutoff)) + 1)
-            cs[k] = cutoff
+            nc[k] = max(1, int(math.floor((mx - mn) / edge)) + 1)
+            cs[k] = edge
     return gl, nc, cs
 
 
 @njit
-def _cell_of(x, i, gl, nc, cs, d):
-    c = 0
-    stride = 1
-    for k in range(d):
-        ic = int(math.floor((x[i, k] - gl[k]) / cs[k]))
-        if ic < 0:
-            ic = 0
-        if ic >= nc[k]:
-            ic = nc[k] - 1
-        c += ic * stride
-        stride *= nc[k]
-    return c
-
-
-@njit
-def _sort_cells(x, gl, nc, cs, d):
-    n = x.shape[0]
-    ncell = 1
-    for k in range(d):
-        ncell *= nc[k]
+def _sort(x, gl, nc, cs, lengths):
+    """Counting sort by cell.  Returns start (ncell+1,), order (n,), cell of each sorted
+    slot (n,), and xs (d, n): sorted positions, periodic axes wrapped into the box."""
+    n, d = x.shape
+    ncell = nc[0] * nc[1] * nc[2]
     cell = np.empty(n, dtype=np.int64)
-    count = np.zeros(ncell + 1, dtype=np.int64)
+    start = np.zeros(ncell + 1, dtype=np.int64)
     for i in range(n):
-        c = _cell_of(x, i, gl, nc, cs, d)
+        c = 0
+        stride = 1
+        for k in range(d):
+            xk = x[i, k]
+            if lengths[k] > 0.0:
+                xk = gl[k] + (xk - gl[k]) % lengths[k]
+            ic = int(math.floor((xk - gl[k]) / cs[k]))
+            ic = min(max(ic, 0), nc[k] - 1)
+            c += ic * stride
+            stride *= nc[k]
         cell[i] = c
-        count[c + 1] += 1
+        start[c + 1] += 1
     for c in range(ncell):
-        count[c + 1] += count[c]
-    start = count.copy()
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
     order = np.empty(n, dtype=np.int64)
-    fill = count[:-1].copy()
+    scell = np.empty(n, dtype=np.int64)
+    xs = np.empty((d, n))
     for i in range(n):
         c = cell[i]
-        order[fill[c]] = i
+        s = fill[c]
         fill[c] += 1
-    return cell, start, order
+        order[s] = i
+        scell[s] = c
+        for k in range(d):
+            xk = x[i, k]
+            if lengths[k] > 0.0:
+                xk = gl[k] + (xk - gl[k]) % lengths[k]
+            xs[k, s] = xk
+    return start, order, scell, xs
 
 
 @njit
-def _axis_offsets(nck, periodic):
-    # unique neighbour-cell offsets along one axis
-    if periodic and nck < 3:
-        out = np.arange(nck)  # visit every cell once (absolute later handled by wrap)
-        return out, True
-    return np.array([-1, 0, 1]), False
-
-
-@njit
-def _visit(i, x, gl, nc, cs, lengths, d, cut2, start, order, out, pos, write):
-    """Count (write=False) or store (write=True) the neighbours of particle i."""
-    ci = np.zeros(3, dtype=np.int64)
-    for k in range(d):
-        v = int(math.floor((x[i, k] - gl[k]) / cs[k]))
-        ci[k] = min(max(v, 0), nc[k] - 1)
-    offs0, abs0 = _axis_offsets(nc[0], lengths[0] > 0.0)
-    offs1, abs1 = _axis_offsets(nc[1] if d > 1 else 1, lengths[1] > 0.0 if d > 1 else False)
-    if d == 3:
-        offs2, abs2 = _axis_offsets(nc[2], lengths[2] > 0.0)
-    else:
-        offs2 = np.zeros(1, dtype=np.int64)
-        abs2 = True
+def _axis_cells(ci, nck, Lk, m, cells, shifts, offs):
+    """Stencil cells along one axis for own cell ci: fills cells, shifts (image shift
+    added to a candidate's coordinate) and offs (offset from ci; 0 on a minimum-image
+    axis, i.e. no pruning); returns (count, minimum-image flag)."""
+    if Lk > 0.0:
+        if nck < 2 * m + 1:
+            for c in range(nck):
+                cells[c] = c
+                shifts[c] = 0.0
+                offs[c] = 0
+            return nck, True
+        for o in range(2 * m + 1):
+            c = ci + o - m
+            sh = 0.0
+            if c < 0:
+                c += nck
+                sh = -Lk
+            elif c >= nck:
+                c -= nck
+                sh = Lk
+            cells[o] = c
+            shifts[o] = sh
+            offs[o] = o - m
+        return 2 * m + 1, False
     cnt = 0
-    for o2 in offs2:
-        if d == 3:
-            c2 = o2 if abs2 else ci[2] + o2
-            if lengths[2] > 0.0:
-                c2 = c2 % nc[2]
-            elif c2 < 0 or c2 >= nc[2]:
+    for o in range(2 * m + 1):
+        c = ci + o - m
+        if 0 <= c < nck:
+            cells[cnt] = c
+            shifts[cnt] = 0.0
+            offs[cnt] = o - m
+            cnt += 1
+    return cnt, False
+
+
+@njit
+def _stencil(c, nc, lengths, d, m, st):
+    """Per-cell stencil along each axis into st = (cells, shifts, offs, ncount, mi)."""
+    cells, shifts, offs, ncount, mi = st
+    c0 = c % nc[0]
+    c1 = (c // nc[0]) % nc[1]
+    c2 = c // (nc[0] * nc[1])
+    ncount[0], mi[0] = _axis_cells(c0, nc[0], lengths[0], m, cells[0], shifts[0], offs[0])
+    ncount[1], mi[1] = _axis_cells(c1, nc[1], lengths[1], m, cells[1], shifts[1], offs[1])
+    if d == 3:
+        ncount[2], mi[2] = _axis_cells(c2, nc[2], lengths[2], m, cells[2], shifts[2], offs[2])
+    else:
+        ncount[2] = 1
+        mi[2] = False
+        cells[2, 0] = 0
+        shifts[2, 0] = 0.0
+        offs[2, 0] = 0
+    return c0, c1, c2
+
+
+@njit
+def _runs(s, xs, ci, gl, cs, nc, d, cut2, start, st, dm2, segi, segf):
+    """Contiguous runs of sorted slots that particle s must scan: the stencil cells
+    whose nearest point is closer than the cut-off (per-particle pruning), with
+    consecutive x-cells of equal image shift merged.  Returns the number of runs."""
+    cells, shifts, offs, ncount, mi = st
+    for k in range(3):
+        if k >= d:
+            dm2[k, 0] = 0.0
+            continue
+        # position inside the own cell: [0, cs)
+        f = xs[k, s] - (gl[k] + ci[k] * cs[k])
+        f = min(max(f, 0.0), cs[k])
+        for e in range(ncount[k]):
+            o = offs[k, e]
+            if o > 0:
+                g = (o - 1) * cs[k] + (cs[k] - f)
+            elif o < 0:
+                g = (-o - 1) * cs[k] + f
+            else:
+                g = 0.0
+            dm2[k, e] = g * g
+    lim = cut2 * (1.0 + 1e-9)  # conservative against rounding of the cell bounds
+    nseg = 0
+    nx = nc[0]
+    for b in range(ncount[2]):
+        rb = lim - dm2[2, b]
+        if rb <= 0.0:
+            continue
+        for a in range(ncount[1]):
+            rem = rb - dm2[1, a]
+            if rem <= 0.0:
                 continue
-        else:
-            c2 = 0
-        for o1 in offs1:
-            c1 = o1 if abs1 else ci[1] + o1
-            if lengths[1] > 0.0:
-                c1 = c1 % nc[1]
-            elif c1 < 0 or c1 >= nc[1]:
-                continue
-            for o0 in offs0:
-                c0 = o0 if abs0 else ci[0] + o0
-                if lengths[0] > 0.0:
-                    c0 = c0 % nc[0]
-                elif c0 < 0 or c0 >= nc[0]:
+            base = nx * (cells[1, a] + nc[1] * cells[2, b])
+            k = 0
+            n0 = ncount[0]
+            while k < n0:
+                if dm2[0, k] >= rem:
+                    k += 1
                     continue
-                c = c0 + nc[0] * (c1 + nc[1] * c2)
-                for s in range(start[c], start[c + 1]):
-                    j = order[s]
-                    if j == i:
-                        continue
-                    r2 = 0.0
-                    for k in range(d):
-                        dx = min_image(x[i, k] - x[j, k], lengths[k])
-                        r2 += dx * dx
-                    if r2 < cut2:
-                        if write:
-                            out[pos + cnt] = j
-                        cnt += 1
+                e = k
+                while (e + 1 < n0 and dm2[0, e + 1] < rem and cells[0, e + 1] == cells[0, e] + 1
+                       and shifts[0, e + 1] == shifts[0, k]):
+                    e += 1
+                lo_s = start[base + cells[0, k]]
+                hi_s = start[base + cells[0, e] + 1]
+                if hi_s > lo_s:
+                    segi[nseg, 0] = lo_s
+                    segi[nseg, 1] = hi_s
+                    segf[nseg, 0] = shifts[0, k]
+                    segf[nseg, 1] = shifts[1, a]
+                    segf[nseg, 2] = shifts[2, b]
+                    nseg += 1
+                k = e + 1
+    return nseg
+
+
+# ----------------------------------------------------------------- row kernels
+@njit
+def _row_count(s, xs, d, cut2, segi, segf, nseg):
+    """Number of neighbours of sorted slot s over the runs (fast path, self excluded)."""
+    cnt = 0
+    x0 = xs[0, s]
+    x1 = xs[1, s]
+    x2 = xs[2, s] if d == 3 else 0.0
+    for g in range(nseg):
+        a = segi[g, 0]
+        b = segi[g, 1]
+        # (x_i − x_j) − shift: exactly antisymmetric in i, j, so the list is symmetric
+        h0 = segf[g, 0]
+        h1 = segf[g, 1]
+        if d == 3:
+            h2 = segf[g, 2]
+            for t in range(a, b):
+                dx = (x0 - xs[0, t]) - h0
+                dy = (x1 - xs[1, t]) - h1
+                dz = (x2 - xs[2, t]) - h2
+                cnt += dx * dx + dy * dy + dz * dz < cut2
+        else:
+            for t in range(a, b):
+                dx = (x0 - xs[0, t]) - h0
+                dy = (x1 - xs[1, t]) - h1
+                cnt += dx * dx + dy * dy < cut2
+    return cnt - 1  # self: own cell, zero shift, visited once
+
+
+@njit
+def _row_fill(s, xs, d, cut2, segi, segf, nseg, order, out, pos, mask, buf):
+    """Store the neighbours of sorted slot s at out[pos:] (fast path): per run a
+    vectorisable mask, then a branch-free compaction into buf."""
+    w = 0
+    x0 = xs[0, s]
+    x1 = xs[1, s]
+    x2 = xs[2, s] if d == 3 else 0.0
+    for g in range(nseg):
+        a = segi[g, 0]
+        b = segi[g, 1]
+        # (x_i − x_j) − shift: exactly antisymmetric in i, j, so the list is symmetric
+        h0 = segf[g, 0]
+        h1 = segf[g, 1]
+        if d == 3:
+            h2 = segf[g, 2]
+            for t in range(a, b):
+                dx = (x0 - xs[0, t]) - h0
+                dy = (x1 - xs[1, t]) - h1
+                dz = (x2 - xs[2, t]) - h2
+                mask[t - a] = dx * dx + dy * dy + dz * dz < cut2
+        else:
+            for t in range(a, b):
+                dx = (x0 - xs[0, t]) - h0
+                dy = (x1 - xs[1, t]) - h1
+                mask[t - a] = dx * dx + dy * dy < cut2
+        if a <= s < b and segf[g, 0] == 0.0 and segf[g, 1] == 0.0 and segf[g, 2] == 0.0:
+            mask[s - a] = 0
+        for q in range(b - a):
+            buf[w] = a + q
+            w += mask[q]
+    for q in range(w):
+        out[pos + q] = order[buf[q]]
+    return w
+
+
+@njit
+def _row_slow(s, xs, d, cut2, segi, segf, nseg, mi, lengths, order, out, pos, write):
+    """Count or store the neighbours of sorted slot s when an axis needs the per-pair
+    minimum image (periodic axis shorter than the stencil)."""
+    cnt = 0
+    for g in range(nseg):
+        for t in range(segi[g, 0], segi[g, 1]):
+            if t == s:
+                continue
+            r2 = 0.0
+            for k in range(d):
+                dx = xs[k, s] - xs[k, t]
+                if mi[k]:
+                    dx -= lengths[k] * math.floor(dx / lengths[k] + 0.5)
+                else:
+                    dx -= segf[g, k]
+                r2 += dx * dx
+            if r2 < cut2:
+                if write:
+                    out[pos + cnt] = order[t]
+                cnt += 1
     return cnt
 
 
-@pnjit
-def _build(x, need_row, lo, hi, lengths, cutoff):
-    n, d = x.shape
-    gl, nc, cs = _grid(x, lo, hi, lengths, cutoff, d)
-    cell, start, order = _sort_cells(x, gl, nc, cs, d)
-    cut2 = cutoff * cutoff
-    counts = np.zeros(n, dtype=np.int64)
-    dummy = np.zeros(1, dtype=np.int32)
-    for i in prange(n):
-        if need_row[i]:
-            counts[i] = _visit(i, x, gl, nc, cs, lengths, d, cut2, start, order, dummy, 0, False)
-    indptr = np.zeros(n + 1, dtype=np.int64)
+def _pass_impl(xs, order, scell, start, need, gl, cs, nc, lengths, m, cut2, nchunk, counts,
+               indptr, out, write):
+    d, n = xs.shape
+    w = 2 * m + 1
+    nmax = 2 * w ** (d - 1)
+    for ch in prange(nchunk):
+        s0 = ch * n // nchunk
+        s1 = (ch + 1) * n // nchunk
+        segi = np.empty((nmax, 2), dtype=np.int64)
+        segf = np.empty((nmax, 3))
+        st = (np.zeros((3, w), dtype=np.int64), np.zeros((3, w)), np.zeros((3, w), dtype=np.int64),
+              np.zeros(3, dtype=np.int64), np.zeros(3, dtype=np.bool_))
+        dm2 = np.zeros((3, w))
+        ci = np.zeros(3, dtype=np.int64)
+        mask = np.empty(256, dtype=np.uint8)
+        buf = np.empty(1024, dtype=np.int64)
+        cur = -1
+        slow = False
+        for s in range(s0, s1):
+            i = order[s]
+            if not need[i]:
+                continue
+            c = scell[s]
+            if c != cur:
+                ci[0], ci[1], ci[2] = _stencil(c, nc, lengths, d, m, st)
+                slow = st[4][0] or st[4][1] or st[4][2]
+                cur = c
+            nseg = _runs(s, xs, ci, gl, cs, nc, d, cut2, start, st, dm2, segi, segf)
+            if slow:
+                cnt = _row_slow(s, xs, d, cut2, segi, segf, nseg, st[4], lengths, order, out,
+                                indptr[i], write)
+            elif write:
+                cand = 0
+                longest = 0
+                for g in range(nseg):
+                    ln = segi[g, 1] - segi[g, 0]
+                    cand += ln
+                    longest = max(longest, ln)
+                if longest > mask.shape[0]:
+                    mask = np.empty(2 * longest, dtype=np.uint8)
+                if cand + 1 > buf.shape[0]:
+                    buf = np.empty(2 * cand + 1, dtype=np.int64)
+                cnt = _row_fill(s, xs, d, cut2, segi, segf, nseg, order, out, indptr[i], mask,
+                                buf)
+            else:
+                cnt = _row_count(s, xs, d, cut2, segi, segf, nseg)
+            if not write:
+                counts[i] = cnt
+
+
+_pass_parallel = pnjit(_pass_impl)
+_pass_serial = njit(_pass_impl)
+
+
+
+@njit
+def _prefix(counts, indptr):
+    n = counts.shape[0]
+    indptr[0] = 0
     for i in range(n):
         indptr[i + 1] = indptr[i] + counts[i]
-    indices = np.empty(indptr[n], dtype=np.int32)
-    for i in prange(n):
-        if need_row[i]:
-            _visit(i, x, gl, nc, cs, lengths, d, cut2, start, order, indices, indptr[i], True)
-    return indptr, indices
+    return indptr[n]
 
 
-def build_neighbors(x, need_row, box, cutoff):
+class NeighborSearch:
+    """Reusable neighbour search for one box and cut-off; keeps its buffers.
+
+    ``build(x, need_row)`` returns (indptr int64 (N+1,), indices int32 (nnz,)); both are
+    views of buffers that the next ``build`` overwrites.  ``subdiv``: cells per cut-off
+    (stencil (2·subdiv+1)^d).  ``parallel``: None (by size), True or False.
+    """
+
+    def __init__(self, box, cutoff, subdiv=SUBDIV, parallel=None):
+        if not np.isfinite(cutoff) or cutoff <= 0:
+            raise ValueError("cutoff must be > 0")
+        if int(subdiv) < 1:
+            raise ValueError("subdiv must be ≥ 1")
+        L = box.lengths
+        if np.any(L[: box.dim][box.periodic[: box.dim]] < 2 * cutoff):
+            raise ValueError("a periodic box must be at least twice the kernel support (4h) long")
+        self.box, self.cutoff, self.m, self.parallel = box, float(cutoff), int(subdiv), parallel
+        self.lengths = L
+        self._indices = np.zeros(0, dtype=np.int32)
+        self._indptr = np.zeros(1, dtype=np.int64)
+        self._counts = np.zeros(0, dtype=np.int64)
+        self.last_nnz = None
+
+    def build(self, x, need_row):
+        box = self.box
+        x = np.ascontiguousarray(x, dtype=np.float64)
+        if x.ndim != 2 or x.shape[1] != box.dim:
+            raise ValueError(f"x must be (N, {box.dim})")
+        n = len(x)
+        if n == 0:
+            return np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int32)
+        need = np.ascontiguousarray(need_row, dtype=np.bool_)
+        if need.shape != (n,):
+            raise ValueError("need_row must be (N,)")
+        if self._counts.shape[0] != n:
+            self._counts = np.zeros(n, dtype=np.int64)
+            self._indptr = np.zeros(n + 1, dtype=np.int64)
+        counts, indptr = self._counts, self._indptr
+        counts[:] = 0
+        gl, nc, cs = _grid(x, box.lo, self.lengths, self.cutoff, self.m)
+        start, order, scell, xs = _sort(x, gl, nc, cs, self.lengths)
+        par = self.parallel
+        if par is None:
+            est = self.last_nnz
+            if est is None:
+                est = _estimate_pairs(start, n, box.dim, self.m)
+            par = est >= SERIAL_PAIRS
+        fn = _pass_parallel if par else _pass_serial
+        nchunk = _CHUNKS_PER_THREAD * _threads() if par else 1
+        cut2 = self.cutoff * self.cutoff
+        fn(xs, order, scell, start, need, gl, cs, nc, self.lengths, self.m, cut2, nchunk,
+           counts, indptr, self._indices, False)
+        nnz = _prefix(counts, indptr)
+        if self._indices.shape[0] < nnz:
+            self._indices = None  # free the old list before allocating the new
+            self._indices = np.empty(int(nnz * 1.1) + 16, dtype=np.int32)
+        fn(xs, order, scell, start, need, gl, cs, nc, self.lengths, self.m, cut2, nchunk,
+           counts, indptr, self._indices, True)
+        self.last_nnz = int(nnz)
+        return indptr, self._indices[:nnz]
+
+
+@njit
+def _estimate_pairs(start, n, d, m):
+    """Pairs expected from the mean occupancy of the occupied cells (first build only)."""
+    occ = 0
+    for c in range(start.shape[0] - 1):
+        if start[c + 1] > start[c]:
+            occ += 1
+    ball = math.pi * m * m if d == 2 else 4.0 / 3.0 * math.pi * m ** 3
+    return int(n * (n / max(occ, 1)) * ball)
+
+
+def _threads():
+    import numba
+    return numba.get_num_threads()
+
+
+def build_neighbors(x, need_row, box, cutoff, subdiv=SUBDIV):
     """CSR neighbour list (indptr int64 (N+1,), indices int32) of all pairs closer than
-    ``cutoff`` [m], rows only where ``need_row``.  Self is excluded."""
-    x = np.ascontiguousarray(x, dtype=np.float64)
-    if x.ndim != 2 or x.shape[1] != box.dim:
-        raise ValueError(f"x must be (N, {box.dim})")
-    if not np.isfinite(cutoff) or cutoff <= 0:
-        raise ValueError("cutoff must be > 0")
-    L = box.lengths
-    if np.any(L[: box.dim][box.periodic[: box.dim]] < 2 * cutoff):
-        raise ValueError("a periodic box must be at least twice the kernel support (4h) long")
-    if len(x) == 0:
-        return np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int32)
-    need = np.ascontiguousarray(need_row, dtype=np.bool_)
-    return _build(x, need, box.lo, box.hi, L, float(cutoff))
+    ``cutoff`` [m], rows only where ``need_row``.  Self is excluded.  Fresh arrays."""
+    ns = NeighborSearch(box, cutoff, subdiv=subdiv)
+    ip, ind = ns.build(x, need_row)
+    return ip.copy(), ind.copy()
 
 
 def brute_force_neighbors(x, need_row, box, cutoff):

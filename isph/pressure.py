@@ -30,7 +30,8 @@ weight Δt/2, so the PPE reads L(p) = ∇·u* / (Δt/2), ∇·u_a = −(1/ρ_a) 
 
 The system is written as A p = b with A = −L (positive diagonal, negative
 off-diagonals, symmetric for equal particle volumes) and solved with Jacobi-PCG
-(numba, parallel mat-vec) warm-started from the last pressure, or with scipy.
+(numba, symmetric upper-triangle storage) warm-started from the last pressure, or
+with scipy.
 Models: ``nair_tomar`` (above), ``none`` (D = 0; pure Neumann, the mean pressure is
 pinned to p_o), ``heuristic`` (particles with kernel sum below a threshold are set to
 p_o, the approach the paper argues against; kept for comparison).
@@ -40,8 +41,7 @@ import math
 import numpy as np
 
 from . import kernels
-from ._numba import njit, pnjit, prange
-from .kinds import FLUID
+from ._numba import dual, njit, pick, prange
 
 MODES = {"nair_tomar": 0, "none": 1, "heuristic": 2}
 
@@ -85,11 +85,33 @@ def lattice_kernel_sum(dim, dx, h):
     return float(V * (kernels.w(0.0, h, dim) + sum(kernels.w(ri, h, dim) for ri in r)))
 
 
-@pnjit
-def _assemble(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, kap, mode,
-              gw, p_o, dt_half, ksum_full, threshold, clip, coef, diag, rhs, deficiency,
-              flagged):
+def _upper_counts(indptr, indices, nf, hptr):
+    """hptr = prefix sums of the number of fluid neighbours j > i of each fluid row i
+    (the entries kept of the symmetric matrix)."""
+    for i in prange(nf):
+        c = 0
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            c += (j > i) & (j < nf)
+        hptr[i + 1] = c
+    hptr[0] = 0
+    for i in range(nf):
+        hptr[i + 1] += hptr[i]
+
+
+_UPPER = dual(_upper_counts)
+
+
+def _assemble_impl(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, kap, mode,
+                   gw, p_o, dt_half, ksum_full, threshold, clip, hptr, hidx, hcoef, diag,
+                   rhs, deficiency, flagged, buf):
+    """Each pair once, from the row of its lower index (a fluid–wall pair from the fluid
+    row); the symmetric sums (Σc over fluid neighbours, the divergence, the heuristic
+    elimination) go to both rows through the chunk buffers buf (chunks, nf, 5)."""
     d = x.shape[1]
+    nchunk = buf.shape[0]
+    L0, L1, L2 = lengths[0], lengths[1], lengths[2]
+    cc = V * (2.0 / rho)
     # heuristic flags first (kernel sum), so rows can eliminate flagged neighbours
     if mode == 2:
         w0 = kernels.w(0.0, h, d)
@@ -105,44 +127,86 @@ def _assemble(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, kap, 
                     r2 += dx * dx
                 s += kernels.w(math.sqrt(r2), h, d)
             flagged[i] = V * s < threshold * ksum_full
+    for ch in prange(nchunk):
+        bb = buf[ch]
+        for i in range(nf):
+            for a in range(5):
+                bb[i, a] = 0.0
+        for i in range(ch * nf // nchunk, (ch + 1) * nf // nchunk):
+            sum_f = 0.0
+            sum_w = 0.0
+            div = 0.0
+            wall_rhs = 0.0
+            elim = 0.0
+            xi0 = x[i, 0]
+            xi1 = x[i, 1]
+            xi2 = x[i, 2] if d == 3 else 0.0
+            vi0 = vel[i, 0]
+            vi1 = vel[i, 1]
+            vi2 = vel[i, 2] if d == 3 else 0.0
+            fi = mode == 2 and flagged[i]
+            pos = hptr[i]
+            for k in range(indptr[i], indptr[i + 1]):
+                j = indices[k]
+                if j < i:
+                    continue  # fluid pair evaluated from row j
+                dx0 = xi0 - x[j, 0]
+                dx1 = xi1 - x[j, 1]
+                dx2 = xi2 - x[j, 2] if d == 3 else 0.0
+                if L0 > 0.0:
+                    dx0 -= L0 * math.floor(dx0 / L0 + 0.5)
+                if L1 > 0.0:
+                    dx1 -= L1 * math.floor(dx1 / L1 + 0.5)
+                if L2 > 0.0:
+                    dx2 -= L2 * math.floor(dx2 / L2 + 0.5)
+                r2 = dx0 * dx0 + dx1 * dx1 + dx2 * dx2
+                r = math.sqrt(r2)
+                fr = kernels.dw_over_r(r, h, d)
+                c = cc * r2 * fr / (r2 + eps2)
+                udot = (vi0 - vel[j, 0]) * dx0 + (vi1 - vel[j, 1]) * dx1
+                if d == 3:
+                    udot += (vi2 - vel[j, 2]) * dx2
+                dv = V * udot * fr  # the same from either side
+                div -= dv
+                if j < nf:
+                    sum_f += c
+                    bb[j, 0] += c
+                    bb[j, 1] -= dv
+                    fj = mode == 2 and flagged[j]
+                    if fi or fj:
+                        hcoef[pos] = 0.0
+                        if fj:
+                            elim += c * p_o
+                        if fi:
+                            bb[j, 2] += c * p_o
+                    else:
+                        hcoef[pos] = c
+                    hidx[pos] = j
+                    pos += 1
+                else:
+                    sum_w += c
+                    # p_i - p_j = -rho (g - a_j).(r_j - r_i) = rho (g - a_j).r_ij
+                    gdot = gw[j, 0] * dx0 + gw[j, 1] * dx1
+                    if d == 3:
+                        gdot += gw[j, 2] * dx2
+                    wall_rhs += c * rho * gdot
+            bb[i, 0] += sum_f
+            bb[i, 1] += div
+            bb[i, 2] += elim
+            bb[i, 3] = sum_w
+            bb[i, 4] = wall_rhs
     for i in prange(nf):
         sum_f = 0.0
-        sum_w = 0.0
         div = 0.0
-        wall_rhs = 0.0
         elim = 0.0
-        for k in range(indptr[i], indptr[i + 1]):
-            j = indices[k]
-            r2 = 0.0
-            rv = np.empty(3)
-            for a in range(d):
-                dx = x[i, a] - x[j, a]
-                if lengths[a] > 0.0:
-                    dx -= lengths[a] * math.floor(dx / lengths[a] + 0.5)
-                rv[a] = dx
-                r2 += dx * dx
-            r = math.sqrt(r2)
-            fr = kernels.dw_over_r(r, h, d)
-            c = V * (2.0 / rho) * r2 * fr / (r2 + eps2)
-            udot = 0.0
-            for a in range(d):
-                udot += (vel[i, a] - vel[j, a]) * rv[a]
-            div -= V * udot * fr
-            if kind[j] == FLUID:
-                sum_f += c
-                if mode == 2 and flagged[j]:
-                    coef[k] = 0.0
-                    elim += c * p_o
-                else:
-                    coef[k] = c
-            else:
-                coef[k] = 0.0
-                sum_w += c
-                # p_i - p_j = -rho (g - a_j).(r_j - r_i) = rho (g - a_j).r_ij
-                gdot = 0.0
-                for a in range(d):
-                    gdot += gw[j, a] * rv[a]
-                wall_rhs += c * rho * gdot
+        sum_w = 0.0
+        wall_rhs = 0.0
+        for ch in range(nchunk):
+            sum_f += buf[ch, i, 0]
+            div += buf[ch, i, 1]
+            elim += buf[ch, i, 2]
+            sum_w += buf[ch, i, 3]
+            wall_rhs += buf[ch, i, 4]
         # L(p)_i = diagL p_i - sum coef p_j + wall_rhs - D p_o   (wall_rhs: c (p_i - p_j) known)
         if mode == 0:
             D = kap - sum_f - sum_w
@@ -156,79 +220,109 @@ def _assemble(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, kap, 
         if mode == 2 and flagged[i]:
             diag[i] = 1.0
             rhs[i] = p_o
-            for k in range(indptr[i], indptr[i + 1]):
-                coef[k] = 0.0
         else:
             # A = -L :  -diagL p_i + sum coef p_j = -(div/dt_half) + wall_rhs - D p_o
             diag[i] = -diagL
             rhs[i] = -(div / dt_half) + wall_rhs - D * p_o - elim
 
 
-@pnjit
-def _matvec(diag, coef, indptr, indices, nf, xv, y):
-    for i in prange(nf):
-        s = diag[i] * xv[i]
-        for k in range(indptr[i], indptr[i + 1]):
-            j = indices[k]
-            if j < nf:
-                s += coef[k] * xv[j]
-        y[i] = s
+_ASSEMBLE = dual(_assemble_impl)
 
 
-def _pcg_impl(diag, coef, indptr, indices, nf, b, xv, tol, maxiter, project_mean):
-    """Jacobi-preconditioned CG.  Three parallel regions per iteration (mat-vec with
-    p·q; update with ‖r‖² and r·z; search direction), each writing only its own rows;
-    the reductions are prange sums.  Returns (iterations, relative residual);
-    iterations < 0 flags a breakdown (pᵀAp ≤ 0)."""
+@njit
+def _symv_chunk(ch, nchunk, nf, hptr, hidx, hcoef, xin, qc):
+    """Upper-triangle product of rows in chunk ch into qc (nf,): qc_i += Σ_j a_ij x_j,
+    qc_j += a_ij x_i (zeroed here)."""
+    for i in range(nf):
+        qc[i] = 0.0
+    for i in range(ch * nf // nchunk, (ch + 1) * nf // nchunk):
+        xi = xin[i]
+        s = 0.0
+        for k in range(hptr[i], hptr[i + 1]):
+            j = hidx[k]
+            a = hcoef[k]
+            s += a * xin[j]
+            qc[j] += a * xi
+        qc[i] += s
+
+
+def _pcg_impl(diag, hptr, hidx, hcoef, nf, b, xv, tol, maxiter, project_mean, qbuf):
+    """Jacobi-preconditioned CG on the symmetric matrix stored as its diagonal and
+    strict upper triangle (hptr, hidx, hcoef: 6 bytes per matrix entry instead of 12,
+    half the memory traffic of a mat-vec).  Per iteration four parallel regions: the
+    chunked mat-vec (chunk buffers qbuf (chunks, nf)), its reduction with p·q, the update
+    with ‖r‖² and r·z, the search direction.  Every sum runs over the fixed chunks and
+    then in chunk order, so the result does not depend on the number of threads.
+    Returns (iterations, relative residual); iterations < 0 flags a breakdown."""
     n = nf
+    nchunk = qbuf.shape[0]
     dinv = np.empty(n)
     r = np.empty(n)
     q = np.empty(n)
     p = np.empty(n)
+    part = np.zeros((nchunk, 2))
     mb = 0.0
     if project_mean:
         for i in range(n):
             mb += b[i]
         mb /= n
+    for ch in prange(nchunk):
+        s = 0.0
+        for i in range(ch * n // nchunk, (ch + 1) * n // nchunk):
+            b[i] -= mb
+            dinv[i] = 1.0 / diag[i] if diag[i] != 0.0 else 1.0
+            s += b[i] * b[i]
+        part[ch, 0] = s
     bb = 0.0
-    for i in prange(n):
-        b[i] -= mb
-        dinv[i] = 1.0 / diag[i] if diag[i] != 0.0 else 1.0
-        bb += b[i] * b[i]
+    for ch in range(nchunk):
+        bb += part[ch, 0]
     bnorm = math.sqrt(bb)
     if bnorm == 0.0:
         for i in range(n):
             xv[i] = 0.0
         return 0, 0.0
-    # r = b − A x
+    # r = b − A x ; p = z = D⁻¹ r
+    for ch in prange(nchunk):
+        _symv_chunk(ch, nchunk, n, hptr, hidx, hcoef, xv, qbuf[ch])
+    for ch in prange(nchunk):
+        s = 0.0
+        t = 0.0
+        for i in range(ch * n // nchunk, (ch + 1) * n // nchunk):
+            ax = diag[i] * xv[i]
+            for c2 in range(nchunk):
+                ax += qbuf[c2, i]
+            ri = b[i] - ax
+            r[i] = ri
+            p[i] = dinv[i] * ri
+            s += ri * ri
+            t += ri * p[i]
+        part[ch, 0] = s
+        part[ch, 1] = t
     rr = 0.0
-    for i in prange(n):
-        s = diag[i] * xv[i]
-        for k in range(indptr[i], indptr[i + 1]):
-            j = indices[k]
-            if j < nf:
-                s += coef[k] * xv[j]
-        r[i] = b[i] - s
-        rr += r[i] * r[i]
+    rz = 0.0
+    for ch in range(nchunk):
+        rr += part[ch, 0]
+        rz += part[ch, 1]
     res = math.sqrt(rr) / bnorm
     if res < tol:
         return 0, res
-    rz = 0.0
-    for i in prange(n):
-        p[i] = dinv[i] * r[i]
-        rz += r[i] * p[i]
     it = 0
     while it < maxiter:
         it += 1
+        for ch in prange(nchunk):
+            _symv_chunk(ch, nchunk, n, hptr, hidx, hcoef, p, qbuf[ch])
+        for ch in prange(nchunk):
+            s = 0.0
+            for i in range(ch * n // nchunk, (ch + 1) * n // nchunk):
+                qi = diag[i] * p[i]
+                for c2 in range(nchunk):
+                    qi += qbuf[c2, i]
+                q[i] = qi
+                s += p[i] * qi
+            part[ch, 0] = s
         pq = 0.0
-        for i in prange(n):
-            s = diag[i] * p[i]
-            for k in range(indptr[i], indptr[i + 1]):
-                j = indices[k]
-                if j < nf:
-                    s += coef[k] * p[j]
-            q[i] = s
-            pq += p[i] * s
+        for ch in range(nchunk):
+            pq += part[ch, 0]
         if pq <= 0.0:
             return -it, res  # breakdown: A not positive definite along p
         alpha = rz / pq
@@ -237,14 +331,22 @@ def _pcg_impl(diag, coef, indptr, indices, nf, b, xv, tol, maxiter, project_mean
             for i in range(n):
                 mr += r[i] - alpha * q[i]
             mr /= n
+        for ch in prange(nchunk):
+            s = 0.0
+            t = 0.0
+            for i in range(ch * n // nchunk, (ch + 1) * n // nchunk):
+                xv[i] += alpha * p[i]
+                ri = r[i] - alpha * q[i] - mr
+                r[i] = ri
+                s += ri * ri
+                t += ri * dinv[i] * ri
+            part[ch, 0] = s
+            part[ch, 1] = t
         rr = 0.0
         rz_new = 0.0
-        for i in prange(n):
-            xv[i] += alpha * p[i]
-            ri = r[i] - alpha * q[i] - mr
-            r[i] = ri
-            rr += ri * ri
-            rz_new += ri * dinv[i] * ri
+        for ch in range(nchunk):
+            rr += part[ch, 0]
+            rz_new += part[ch, 1]
         res = math.sqrt(rr) / bnorm
         if res < tol:
             return it, res
@@ -255,14 +357,20 @@ def _pcg_impl(diag, coef, indptr, indices, nf, b, xv, tol, maxiter, project_mean
     return it, res
 
 
-_pcg_parallel = pnjit(_pcg_impl)
-_pcg_serial = njit(_pcg_impl)
+_PCG = dual(_pcg_impl)
 SERIAL_NNZ = 200_000  # below this many matrix entries a serial solve beats thread wake-ups
+CHUNKS = 4            # accumulation chunks above SERIAL_NNZ (fixed: thread-count independent)
 
 
-def _pcg(diag, coef, indptr, indices, nf, b, xv, tol, maxiter, project_mean):
-    fn = _pcg_serial if indptr[nf] < SERIAL_NNZ else _pcg_parallel
-    return fn(diag, coef, indptr, indices, nf, b, xv, tol, maxiter, project_mean)
+def _chunks(nnz):
+    return 1 if nnz < SERIAL_NNZ else CHUNKS
+
+
+def _pcg(diag, hptr, hidx, hcoef, nf, b, xv, tol, maxiter, project_mean):
+    nnz = 2 * int(hptr[nf])
+    qbuf = np.empty((_chunks(nnz), nf))
+    fn = pick(_PCG, nnz, SERIAL_NNZ)
+    return fn(diag, hptr, hidx, hcoef, nf, b, xv, tol, maxiter, project_mean, qbuf)
 
 
 class PPE:
@@ -287,30 +395,44 @@ class PPE:
         self.last_residual = 0.0
         self.deficiency = None
         self.flagged = None
+        self._hptr = np.zeros(1, dtype=np.int64)
+        self._hcoef = np.empty(0)
+        self._hidx = np.empty(0, dtype=np.int32)
 
     def assemble(self, x, vel, kind, nf, indptr, indices, lengths, gw, dt_half):
         nnz = int(indptr[nf])
-        self.coef = np.zeros(nnz)
+        if self._hptr.shape[0] != nf + 1:
+            self._hptr = np.zeros(nf + 1, dtype=np.int64)
+        hptr = self._hptr
+        pick(_UPPER, nnz)(indptr, indices, nf, hptr)
+        nh = int(hptr[nf])
+        # the upper-triangle buffers are kept between steps (every entry is rewritten),
+        # so a step never holds two of them
+        if self._hcoef.shape[0] < nh:
+            self._hcoef = self._hidx = None
+            cap = int(nh * 1.1) + 16
+            self._hcoef = np.empty(cap)
+            self._hidx = np.empty(cap, dtype=np.int32)
+        self.hcoef, self.hidx = self._hcoef[:nh], self._hidx[:nh]
         self.diag = np.zeros(nf)
         self.rhs = np.zeros(nf)
         self.deficiency = np.zeros(nf)
         self.flagged = np.zeros(nf, dtype=np.bool_)
-        _assemble(x, vel, kind, nf, indptr, indices, lengths, self.h, self.V, self.rho,
-                  self.eps ** 2, self.kappa, MODES[self.mode], gw, self.p_o, dt_half,
-                  self.ksum_full, self.threshold, self.clip, self.coef, self.diag, self.rhs,
-                  self.deficiency, self.flagged)
-        self.indptr, self.indices, self.nf = indptr, indices, nf
+        buf = np.empty((_chunks(nnz), nf, 5))
+        pick(_ASSEMBLE, nnz // 2)(
+            x, vel, kind, nf, indptr, indices, lengths, self.h, self.V, self.rho,
+            self.eps ** 2, self.kappa, MODES[self.mode], gw, self.p_o, dt_half,
+            self.ksum_full, self.threshold, self.clip, hptr, self.hidx, self.hcoef,
+            self.diag, self.rhs, self.deficiency, self.flagged, buf)
+        self.hptr, self.nf = hptr, nf
 
     def matrix(self):
         """The assembled A as a scipy CSR matrix (for tests and the scipy solvers)."""
         import scipy.sparse as sp
         nf = self.nf
-        ip = self.indptr[: nf + 1]
-        ind = self.indices[: ip[-1]].astype(np.int64)
-        rows = np.repeat(np.arange(nf), np.diff(ip))
-        keep = ind < nf
-        A = sp.csr_matrix((self.coef[keep], (rows[keep], ind[keep])), shape=(nf, nf))
-        return (A + sp.diags(self.diag)).tocsr()
+        rows = np.repeat(np.arange(nf), np.diff(self.hptr))
+        U = sp.csr_matrix((self.hcoef, (rows, self.hidx.astype(np.int64))), shape=(nf, nf))
+        return (U + U.T + sp.diags(self.diag)).tocsr()
 
     def solve(self, p0):
         """Solve A p = b from the initial guess p0 (fluid part); returns p (nf,)."""
@@ -321,7 +443,7 @@ class PPE:
             x -= x.mean()  # solve for the zero-mean deviation; the level is pinned to p_o
         b = self.rhs.copy()
         if self.solver == "cg":
-            it, res = _pcg(self.diag, self.coef, self.indptr, self.indices, nf, b, x,
+            it, res = _pcg(self.diag, self.hptr, self.hidx, self.hcoef, nf, b, x,
                            self.tol, self.maxiter, project)
             if it < 0:
                 raise PressureSolveError(

@@ -1,0 +1,256 @@
+"""The optimised kernels against slow, readable references (cf. stumpy tests/naive.py).
+
+Neighbour search (every stencil subdivision, serial and parallel, periodic and narrow
+boxes) against brute force and for symmetry; the fast pair force against
+capillary.pair_force; the once-per-pair (symmetric) force and PPE kernels against
+row-by-row numpy references, including wall and rigid-body (SOLID) neighbours in a
+periodic box; the upper-triangle PCG against scipy and for thread-count independence;
+and the numba flags of every compiled variant.
+"""
+import math
+
+import numba
+import numpy as np
+import pytest
+
+from isph import capillary, forces, kernels, neighbors, pressure
+from isph._numba import FLAGS
+from isph.kinds import FLUID, SOLID, WALL
+from isph.neighbors import Box, NeighborSearch, brute_force_neighbors
+
+
+# ----------------------------------------------------------------------- neighbours
+def _rows(ip, ind, n):
+    return [set(ind[ip[i]:ip[i + 1]].tolist()) for i in range(n)]
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("periodic", [False, True])
+@pytest.mark.parametrize("subdiv", [1, 2, 3])
+@pytest.mark.parametrize("parallel", [False, True])
+def test_neighbours_match_brute_force(dim, periodic, subdiv, parallel):
+    rng = np.random.default_rng(10 * dim + subdiv)
+    n = 600
+    x = rng.random((n, dim))
+    need = rng.random(n) < 0.7
+    box = Box([0] * dim, [1] * dim, [periodic] * dim, dim)
+    ip, ind = NeighborSearch(box, 0.17, subdiv=subdiv, parallel=parallel).build(x, need)
+    got = _rows(ip, ind, n)
+    ref = brute_force_neighbors(x, need, box, 0.17)
+    assert got == ref
+    assert all(len(ind[ip[i]:ip[i + 1]]) == len(got[i]) for i in range(n))  # no duplicates
+
+
+@pytest.mark.parametrize("subdiv", [1, 2])
+def test_neighbours_narrow_mixed_box_and_unwrapped_positions(subdiv):
+    rng = np.random.default_rng(3)
+    x = rng.random((500, 3)) * [0.5, 1.0, 0.7]
+    x[:40, 0] += 0.5  # outside the periodic range: wrapped internally
+    box = Box([0, 0, 0], [0.5, 1.0, 0.7], [True, False, True], 3)
+    ip, ind = NeighborSearch(box, 0.12, subdiv=subdiv).build(x, np.ones(500, bool))
+    assert _rows(ip, ind, 500) == brute_force_neighbors(x, np.ones(500, bool), box, 0.12)
+
+
+def test_neighbour_list_is_symmetric_and_buffers_are_reused():
+    # the once-per-pair kernels rely on j ∈ row(i) ⇔ i ∈ row(j) for rows that exist
+    rng = np.random.default_rng(4)
+    x = rng.random((900, 2))
+    box = Box([0, 0], [1, 1], [True, True], 2)
+    ns = NeighborSearch(box, 0.1)
+    ip, ind = ns.build(x, np.ones(900, bool))
+    rows = _rows(ip, ind, 900)
+    assert all(i in rows[j] for i in range(900) for j in rows[i])
+    buf = ns._indices
+    ns.build(x + 1e-4, np.ones(900, bool))
+    assert ns._indices is buf  # same capacity: no new allocation
+
+
+# ----------------------------------------------------------------------- pair force
+def test_cos_half_pi_and_pair_force_fast():
+    u = np.concatenate([np.linspace(0, 3.999, 40001), [0.5, 1.5, 2.5, 1 / 3, 2 / 3]])
+    got = np.array([forces.cos_half_pi(a) for a in u])
+    assert np.abs(got - np.cos(0.5 * np.pi * u)).max() < 1e-15
+    h, s = 0.013, 2.7
+    r = np.linspace(0, 2.2 * h, 5001)
+    fast = np.array([forces.pair_force_fast(a, h, s) for a in r])
+    ref = np.array([capillary.pair_force(a, h, s) for a in r])
+    assert np.abs(fast - ref).max() < 2e-15 * s
+    assert np.all(fast[r >= 2 * h] == 0.0)
+
+
+# ------------------------------------------------------------ scene for the kernels
+def _scene(dim, periodic):
+    """Fluid block with a wall layer below and a small SOLID cluster, jittered."""
+    rng = np.random.default_rng(7 + dim)
+    dx = 0.1
+    side = 1.2
+    g1 = np.arange(0, side, dx) + 0.5 * dx
+    grids = np.meshgrid(*([g1] * dim), indexing="ij")
+    pts = np.stack([g.ravel() for g in grids], 1)
+    pts = pts + rng.normal(0, 0.08 * dx, pts.shape)
+    low = pts[:, -1] < 0.25
+    centre = np.full(dim, 0.6)
+    solid = (np.linalg.norm(pts - centre, axis=1) < 0.17) & ~low
+    kind = np.full(len(pts), FLUID, dtype=np.int8)
+    kind[low] = WALL
+    kind[solid] = SOLID
+    order = np.argsort(kind != FLUID, kind="stable")
+    x = np.ascontiguousarray(pts[order])
+    kind = np.ascontiguousarray(kind[order])
+    n = len(x)
+    v = rng.normal(0, 0.3, (n, dim))
+    h = 1.6 * dx
+    box = Box([0] * dim, [side] * dim, [periodic] * (dim - 1) + [False], dim)
+    need = (kind == FLUID) | (kind == SOLID)
+    ip, ind = neighbors.build_neighbors(x, need, box, 2 * h)
+    gw = rng.normal(0, 1.0, (n, dim))
+    return x, v, kind, int(np.sum(kind == FLUID)), ip, ind, box.lengths, h, dx, gw
+
+
+def _pairs(x, i, ip, ind, L):
+    js = ind[ip[i]:ip[i + 1]].astype(np.int64)
+    r = x[i] - x[js]
+    d = x.shape[1]
+    for a in range(d):
+        if L[a] > 0:
+            r[:, a] -= L[a] * np.floor(r[:, a] / L[a] + 0.5)
+    return js, r, np.sqrt((r ** 2).sum(1))
+
+
+def _fr(r, h, d):
+    return np.array([kernels.dw_over_r(a, h, d) for a in r])
+
+
+def _ref_nonpressure(x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, eps2, s_ll, s_ls, g):
+    n, d = x.shape
+    out = np.zeros_like(x)
+    for i in range(n):
+        if kind[i] not in (FLUID, SOLID):
+            continue
+        js, r, rn = _pairs(x, i, ip, ind, L)
+        keep = np.ones(len(js), bool) if kind[i] == FLUID else kind[js] == FLUID
+        js, r, rn = js[keep], r[keep], rn[keep]
+        fr = _fr(rn, h, d)
+        visc = V * (2 * mu / rho) * rn ** 2 * fr / (rn ** 2 + eps2)
+        s = np.where((kind[i] == FLUID) & (kind[js] == FLUID), s_ll, s_ls)
+        pf = np.array([capillary.pair_force(a, h, b) for a, b in zip(rn, s)]) / (m * rn)
+        acc = (visc[:, None] * (v[i] - v[js]) + pf[:, None] * r).sum(0)
+        out[i] = acc + g if kind[i] == FLUID else m * acc
+    return out
+
+
+def _ref_pressure_acc(x, p, kind, nf, ip, ind, L, h, m, rho, p_o, gw):
+    n, d = x.shape
+    out = np.zeros_like(x)
+    for i in range(n):
+        if kind[i] not in (FLUID, SOLID):
+            continue
+        js, r, rn = _pairs(x, i, ip, ind, L)
+        if kind[i] == SOLID:
+            keep = kind[js] == FLUID
+            js, r, rn = js[keep], r[keep], rn[keep]
+            pj = p[js] - p_o
+            pi = pj + rho * (r @ gw[i])
+        else:
+            pi = np.full(len(js), p[i] - p_o)
+            pj = np.where(kind[js] == FLUID, p[js] - p_o, pi - rho * (r * gw[js]).sum(1))
+        coef = -m * (pi + pj) / rho ** 2 * _fr(rn, h, d)
+        acc = (coef[:, None] * r).sum(0)
+        out[i] = acc if kind[i] == FLUID else m * acc
+    return out
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("periodic", [False, True])
+def test_symmetric_force_kernels_match_row_references(dim, periodic):
+    x, v, kind, nf, ip, ind, L, h, dx, gw = _scene(dim, periodic)
+    V, rho, mu = dx ** dim, 1000.0, 0.3
+    m = rho * V
+    g = np.array([0.0] * (dim - 1) + [-9.81])
+    eps2 = (0.01 * h) ** 2
+    s_ll, s_ls = 0.7, 0.4
+    ref = _ref_nonpressure(x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, eps2, s_ll, s_ls, g)
+    p = np.random.default_rng(1).normal(0, 50.0, len(x))
+    refp = _ref_pressure_acc(x, p, kind, nf, ip, ind, L, h, m, rho, 3.0, gw)
+    for variant in (0, 1):  # serial, parallel, each with 1 and CHUNKS buffers
+        for nchunk in (1, forces.CHUNKS):
+            out = np.empty_like(x)
+            buf = np.empty((nchunk, len(x), 3))
+            forces._NONPRESSURE[variant](x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, eps2,
+                                         s_ll, s_ls, g, out, buf)
+            assert np.abs(out - ref).max() < 1e-12 * np.abs(ref).max()
+            forces._PRESSURE_ACC[variant](x, p, kind, nf, ip, ind, L, h, m, rho, 3.0, gw,
+                                          out, buf)
+            assert np.abs(out - refp).max() < 1e-12 * np.abs(refp).max()
+
+
+def _ref_matrix(x, v, kind, nf, ip, ind, L, h, V, rho, eps2, kap, gw, dt_half, p_o):
+    d = x.shape[1]
+    A = np.zeros((nf, nf))
+    b = np.zeros(nf)
+    for i in range(nf):
+        js, r, rn = _pairs(x, i, ip, ind, L)
+        fr = _fr(rn, h, d)
+        c = V * (2 / rho) * rn ** 2 * fr / (rn ** 2 + eps2)
+        div = -V * (((v[i] - v[js]) * r).sum(1) * fr).sum()
+        fl = js < nf
+        wall_rhs = (c[~fl] * rho * (gw[js[~fl]] * r[~fl]).sum(1)).sum()
+        D = min(kap - c.sum(), 0.0)
+        A[i, js[fl]] = c[fl]
+        A[i, i] = -(c[fl].sum() + D)
+        b[i] = -div / dt_half + wall_rhs - D * p_o
+    return A, b
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_upper_triangle_ppe_matches_dense_reference(dim):
+    x, v, kind, nf, ip, ind, L, h, dx, gw = _scene(dim, True)
+    ppe = pressure.PPE(dim, dx, h, 1000.0, 0.01 * h, p_o=2.0, tol=1e-11)
+    ppe.assemble(x, v, kind, nf, ip, ind, L, gw, 1e-3)
+    A, b = _ref_matrix(x, v, kind, nf, ip, ind, L, h, ppe.V, 1000.0, ppe.eps ** 2,
+                       ppe.kappa, gw, 1e-3, 2.0)
+    M = ppe.matrix().toarray()
+    assert np.abs(M - A).max() < 1e-12 * np.abs(A).max()
+    assert np.abs(ppe.rhs - b).max() < 1e-12 * np.abs(b).max()
+    p = ppe.solve(np.zeros(nf))
+    assert np.abs(A @ p - b).max() < 1e-9 * np.abs(b).max()
+
+
+def test_pcg_does_not_depend_on_thread_count():
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("needs NUMBA_NUM_THREADS ≥ 2")
+    x, v, kind, nf, ip, ind, L, h, dx, gw = _scene(2, True)
+    ppe = pressure.PPE(2, dx, h, 1000.0, 0.01 * h, tol=1e-10)
+    ppe.assemble(x, v, kind, nf, ip, ind, L, gw, 1e-3)
+    qbuf = np.empty((pressure.CHUNKS, nf))
+    res = []
+    old = numba.get_num_threads()
+    try:
+        for nt in (1, 2):
+            numba.set_num_threads(nt)
+            xv = np.zeros(nf)
+            it = pressure._PCG[1](ppe.diag, ppe.hptr, ppe.hidx, ppe.hcoef, nf, ppe.rhs.copy(),
+                                  xv, 1e-10, 5000, False, qbuf)
+            res.append((it, xv))
+    finally:
+        numba.set_num_threads(old)
+    assert res[0][0] == res[1][0]
+    assert np.array_equal(res[0][1], res[1][1])
+    xs = np.zeros(nf)
+    pressure._PCG[0](ppe.diag, ppe.hptr, ppe.hidx, ppe.hcoef, nf, ppe.rhs.copy(), xs, 1e-10,
+                     5000, False, qbuf)
+    assert np.array_equal(xs, res[0][1])  # serial = parallel with the same chunks
+
+
+# -------------------------------------------------------------------------- flags
+def test_every_compiled_variant_uses_the_project_flags():
+    variants = [neighbors._pass_serial, neighbors._pass_parallel, *forces._NONPRESSURE,
+                *forces._PRESSURE_ACC, *pressure._ASSEMBLE, *pressure._PCG, *pressure._UPPER]
+    for k, disp in enumerate(variants):
+        opts = disp.targetoptions
+        for key in ("fastmath", "nogil", "error_model"):
+            assert opts.get(key) == FLAGS[key], (k, key)
+        assert (type(disp._cache).__name__ != "NullCache") == FLAGS["cache"], k
+    assert forces._NONPRESSURE[1].targetoptions.get("parallel") is True
+    assert forces._NONPRESSURE[0].targetoptions.get("parallel") in (None, False)
+    assert math.isfinite(forces.cos_half_pi(3.99))
