@@ -124,6 +124,7 @@ class Simulation:
         self.nf = int(np.sum(setup.kind == FLUID))
         self.need_row = (setup.kind == FLUID) | (setup.kind == SOLID)
         self.cut = 2.0 * der.h
+        self.nsearch = neighbors.NeighborSearch(self.box, self.cut)  # keeps its buffers
         self.ppe = PPE(self.dim, der.dx, der.h, der.rho, der.eps,
                        mode=cfg["numerics.free_surface"], p_o=cfg["numerics.p_ambient"],
                        tol=cfg["numerics.ppe_tol"], maxiter=cfg["numerics.ppe_maxiter"],
@@ -162,8 +163,7 @@ class Simulation:
         t0 = time.perf_counter()
         if np.any(self.lengths > 0):
             neighbors.wrap_positions(self.state.x, self.box.lo, self.lengths)
-        self.indptr, self.indices = neighbors.build_neighbors(self.state.x, self.need_row,
-                                                              self.box, self.cut)
+        self.indptr, self.indices = self.nsearch.build(self.state.x, self.need_row)
         self.timings.add("neighbours", t0)
 
     def _a_star(self, vel):
