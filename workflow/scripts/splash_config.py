@@ -34,6 +34,20 @@ VARIANT_KEYS = ("scene_file", "set", "threads", "mem_mb", "runtime")
 FIGURES = ("snapshots", "profiles", "evolution", "trajectories")
 
 
+def yaml_value(v):
+    """JSON text of v that YAML 1.1 (PyYAML, the engine's --set parser) reads back as the
+    same value: json.dumps(2e-05) == "2e-05" is a *string* to PyYAML (its float pattern
+    needs a dot), so the mantissa gets one ("2.0e-05")."""
+    if isinstance(v, float):
+        t = repr(v)
+        if "e" in t and "." not in t.split("e")[0]:
+            t = t.replace("e", ".0e", 1)
+        return t
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(yaml_value(e) for e in v) + "]"
+    return json.dumps(v)
+
+
 class SplashConfig:
     """Merged, validated `splash:` section (``user``: the section from the config)."""
 
@@ -87,7 +101,7 @@ class SplashConfig:
 
     def sets(self, wc):
         """`--set KEY=VALUE` arguments (VALUE as JSON, which is YAML)."""
-        return " ".join("--set " + shlex.quote(f"{k}={json.dumps(v)}")
+        return " ".join("--set " + shlex.quote(f"{k}={yaml_value(v)}")
                         for k, v in sorted(self.variant(wc)["set"].items()))
 
     def resource(self, key, half=False):
