@@ -12,7 +12,9 @@ offline from the frames in :func:`measure_bridge`):
   ``rupture_hold`` [s]; the rupture time is the first check without a bridge;
 * ``agglomerated`` — a bridge exists, the spheres have separated (relative normal speed
   u = (v_B − v_A)·n̂ > u_tol) and approach again (u < −u_tol) with the bridge intact;
-* ``undecided`` — neither by the end of the run.
+* ``undecided`` — a bridge formed but neither happened by the end of the run;
+* ``no_bridge`` — no bridge ever formed (the drops fell apart: a numerical failure at
+  too coarse a Δx, not a physical outcome; searches leave such runs out).
 
 ``isph measure bridge FILE --json`` reports the centre distance and relative velocity
 over time (Fig. 17; at step resolution from the bodies' trace), the bridge state per
@@ -27,7 +29,7 @@ import math
 
 import numpy as np
 
-OUTCOMES = ("undecided", "agglomerated", "ruptured")
+OUTCOMES = ("undecided", "agglomerated", "ruptured", "no_bridge")
 
 
 # ----------------------------------------------------------------------------- state
@@ -263,6 +265,8 @@ def measure_bridge(path, snapshots=6):
     off = rules.state()
     use = online if online.get("outcome", 0) else off
     outcome = OUTCOMES[int(use.get("outcome", 0))]
+    if outcome == "undecided" and not math.isfinite(use.get("t_bridge", math.nan)):
+        outcome = "no_bridge"
     t_rupture = use.get("t_rupture", math.nan)
 
     # pressure just before rupture: the last bridged frame before t_rupture (Fig. 16)
@@ -322,7 +326,8 @@ def measure_bridge(path, snapshots=6):
         "status": meta["status"], "message": meta["message"],
         "approach_velocity": v0, "dx": dx, "outcome": outcome,
         "outcome_offline": OUTCOMES[int(off["outcome"])],
-        "outcome_consistent": OUTCOMES[int(off["outcome"])] == outcome or not online,
+        "outcome_consistent": (OUTCOMES[int(off["outcome"])] == outcome or not online
+                               or outcome == "no_bridge"),
         "t_rupture": t_rupture, "t_outcome": use.get("t_outcome", math.nan),
         "t_bridge": use.get("t_bridge", math.nan), "t_separate": use.get("t_separate", math.nan),
         "d_min": use.get("d_min", math.nan), "min_gap": use.get("d_min", math.nan) - 2 * R,

@@ -39,8 +39,9 @@ DEFAULTS = {
     "searches": {
         # the `bridge` target: <= 30 min on 2 cores at dx = 1.5 um
         "search": {"showcase": [5.0]},
-        # the `bridge_quick` target (quick suite): dx = 2 um, two rounds
-        "quick": {"dx": 2.0e-6, "bracket": [0.2, 1.0], "max_rounds": 2, "verify": False,
+        # the `bridge_quick` target (quick suite): dx = 2 um, two rounds, bracket ends
+        # assumed (at 2.5 um the 30-particle drops fall apart while settling)
+        "quick": {"dx": 2.0e-6, "bracket": [0.1, 0.5], "max_rounds": 2, "verify": False,
                   "tolerance": 0.05, "runtime": 20},
         # resolution study (bridge_convergence / bridge_paper)
         "dx1.0": {"dx": 1.0e-6, "runtime": 600, "mem_mb": 4000},

@@ -42,18 +42,18 @@ for _, r in tab.iterrows():
 for _, r in rtab.iterrows():
     if np.isfinite(r["lo"]) and np.isfinite(r["hi"]):
         ax.plot([r["round"] + 0.25] * 2, [r["lo"], r["hi"]], color="k", lw=3, alpha=0.4)
-for name, v, ls in (("paper 1.1", refs["paper"], "-"), ("Kan et al. 2015", refs["kan2015"], "--"),
-                    ("Ennis (paper) 0.16", refs["ennis_paper"], ":"),
-                    (f"Ennis here {br['ennis_here']:.2f}", br["ennis_here"], "-.")):
-    ax.axhline(v, color="0.3", ls=ls, lw=1)
-    ax.text(len(rtab) - 0.6, v, name, fontsize=7, va="bottom", ha="right")
+for name, v, ls in (("paper 1.1", refs["paper"], "-"), ("Kan et al. 2015: 2.6", refs["kan2015"], "--"),
+                    ("Ennis Eq. 30 (paper): 0.16", refs["ennis_paper"], ":"),
+                    (f"Ennis Eq. 30 here: {br['ennis_here']:.2f}", br["ennis_here"], "-.")):
+    ax.axhline(v, color="0.3", ls=ls, lw=1, label=name)
 ax.set_yscale("log")
-ax.set_xlabel("round (showcase runs left)")
+ax.set_xlabel("round (showcase runs at -0.7)")
+ax.set_xticks(range(len(rtab)))
 ax.set_ylabel("approach velocity [m/s]")
 ax.set_title(f"v_c in [{br['lo']}, {br['hi']}] m/s  (dx = {br['dx'] * 1e6:g} um)", fontsize=9)
 ax.scatter([], [], c=col["agglomerated"], marker="o", label="agglomerated")
 ax.scatter([], [], c=col["ruptured"], marker="x", label="ruptured")
-ax.legend(fontsize=8, loc="lower left")
+ax.legend(fontsize=7, loc="center right")
 fig.tight_layout()
 save(fig, "search")
 

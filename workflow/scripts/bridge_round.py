@@ -2,7 +2,7 @@
 
 Outcomes so far (this round's runs and every earlier round's) give the bracket [lo, hi]
 (isph.measure.bridge.next_round); ``undecided`` runs (no outcome by t_end) count as
-agglomerated (no rupture seen).  With ``verify: false`` round 0 assumes lo agglomerates
+agglomerated (no rupture seen); ``no_bridge`` runs (the drops fell apart) are left out.  With ``verify: false`` round 0 assumes lo agglomerates
 and hi ruptures.  The round is final when hi − lo < tolerance or max_rounds is reached.
 """
 import json
