@@ -546,7 +546,7 @@ def run_speed(timings, log, n_particles, n_fluid):
 
 
 def project_run(bench, ref, target, threads=32, efficiency=(0.5, 0.9), rss_bench_mb=None,
-                rss_base_mb=250.0):
+                rss_base_mb=250.0, cpu_per_wall=None):
     """Cost of a long run (``target``) from a short run at its resolution (``bench``) and
     a complete run at another resolution (``ref``, for the time-step history).
 
@@ -563,6 +563,9 @@ def project_run(bench, ref, target, threads=32, efficiency=(0.5, 0.9), rss_bench
       (the bench sees only the free fall before contact);
     * threads: perfect scaling divided by a parallel efficiency in ``efficiency``
       (not measured here — a 2-core machine);
+    * a shared machine: with ``cpu_per_wall`` (the bench's CPU time over its wall time,
+      < 1 when other jobs took part of the core) the wall times are also given for a
+      dedicated core (``*_dedicated``);
     * memory: the bench's peak RSS above ``rss_base_mb`` scaled by the number of
       neighbour pairs (the CSR list and PPE coefficients dominate), and an estimate
       from the arrays: 12 B per pair ×2 (old and new list coexist) + 400 B a particle.
@@ -601,7 +604,12 @@ def project_run(bench, ref, target, threads=32, efficiency=(0.5, 0.9), rss_bench
             "wall_s_threads": [wall1 / (threads * hi), wall1 / (threads * lo)],
             "neighbour_pairs": pairs_t, "memory_mb_estimate": mem_est,
             "memory_mb_from_bench_rss": mem_rss,
-            "frame_mb": target["particles"] * (4 * 3 * 8 + 2 * 8 + 1 + 8) / 2 ** 20}
+            "frame_mb": target["particles"] * (4 * 3 * 8 + 2 * 8 + 1 + 8) / 2 ** 20,
+            "cpu_per_wall": cpu_per_wall,
+            "wall_s_1thread_dedicated": wall1 * cpu_per_wall if cpu_per_wall else None,
+            "wall_s_threads_dedicated": [wall1 * cpu_per_wall / (threads * hi),
+                                         wall1 * cpu_per_wall / (threads * lo)]
+            if cpu_per_wall else None}
 
 
 # --------------------------------------------------------------------------------------

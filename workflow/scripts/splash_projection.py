@@ -28,13 +28,24 @@ with open(sm.log[0], "w") as log, contextlib.redirect_stderr(log):
     der, setup = build(cfg)
     target = {"particles": len(setup.x), "fluid_particles": int((setup.kind == FLUID).sum()),
               "h": der.h, "t_end": cfg["numerics.t_end"]}
-    rss = None
+    # the bench job's Snakemake benchmark: peak RSS, and CPU time / wall time (a shared
+    # machine gives a job less than its core)
+    rss = cpu_per_wall = None
     if os.path.exists(sm.params.bench_rss):
         with open(sm.params.bench_rss) as fh:
             rows = list(csv.DictReader(fh, delimiter="\t"))
-        if rows and rows[0].get("max_rss") not in (None, "", "NA", "-"):
-            rss = float(rows[0]["max_rss"])
-    pr = project_run(bench, ref, target, threads=int(sm.params.threads), rss_bench_mb=rss)
+
+        def num(k):
+            try:
+                return float(rows[0][k])
+            except (IndexError, KeyError, TypeError, ValueError):
+                return None
+        rss = num("max_rss")
+        cpu, wall = num("cpu_time"), num("s")
+        if cpu and wall:
+            cpu_per_wall = min(1.0, cpu / wall)
+    pr = project_run(bench, ref, target, threads=int(sm.params.threads), rss_bench_mb=rss,
+                     cpu_per_wall=cpu_per_wall)
     out = {"bench": bench, "bench_max_rss_mb": rss, "projection": pr,
            "target_config": {"dx": der.dx, "h": der.h, "t_end": target["t_end"],
                              "trough_width": cfg["geometry.trough_width"]},
@@ -57,7 +68,12 @@ with open(sm.log[0], "w") as log, contextlib.redirect_stderr(log):
             f"- wall time, 1 thread: {pr['wall_s_1thread'] / h:.0f} h; "
             f"{pr['threads']} threads at {pr['efficiency_range'][1]:.0%}–"
             f"{pr['efficiency_range'][0]:.0%} efficiency: {lo / h:.1f}–{hi / h:.1f} h\n"
-            f"- memory: {pr['memory_mb_estimate'] / 1024:.1f} GiB (array estimate)"
+            + (f"- the bench job had {cpu_per_wall:.0%} of its core (CPU/wall); on a "
+               f"dedicated core: {pr['wall_s_1thread_dedicated'] / h:.0f} h on 1 thread, "
+               f"{pr['wall_s_threads_dedicated'][0] / h:.1f}–"
+               f"{pr['wall_s_threads_dedicated'][1] / h:.1f} h on {pr['threads']}\n"
+               if cpu_per_wall else "")
+            + f"- memory: {pr['memory_mb_estimate'] / 1024:.1f} GiB (array estimate)"
             + (f", {pr['memory_mb_from_bench_rss'] / 1024:.1f} GiB (bench peak RSS scaled)"
                if pr["memory_mb_from_bench_rss"] else "")
             + f"; one frame {pr['frame_mb']:.0f} MiB on disk\n")
