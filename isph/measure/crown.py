@@ -443,8 +443,9 @@ def measure_crown(path, plane_angle=0.0, base_height=1.5, tracked_radii=(0.6, 0.
     t̂ ≥ 0.1 up to the largest radius below 0.45 L).  Each of r_mean, r_out and r_in is
     fitted over the frames where it is defined (``fits``); the headline ``fit`` is that
     of r_mean when it has at least ``min_points`` points, else that of r_out (r_in and
-    r_mean need a hollow crown, which forms only once the drop has drained, t̂ ≳ 0.8),
-    and says which in ``fit_on``.  Returns a JSON-able dict (NaN → null)."""
+    r_mean need a hollow crown, which forms only once the drop has drained, t̂ ≳ 0.5),
+    and says which in ``fit_on``; ``exponent_t0_zero`` / ``exponent_t0_double`` refit
+    it with the time origin at release / at 2 gap/V (a systematic of the exponent).  Returns a JSON-able dict (NaN → null)."""
     from ..io import read_config, read_frames
     from ..kinds import FLUID
     from .core import measure_status
@@ -502,6 +503,17 @@ def measure_crown(path, plane_angle=0.0, base_height=1.5, tracked_radii=(0.6, 0.
             fit[f"exponent_{key}"] = fits[key]["exponent"] if key in fits else None
             fit[f"exponent_{key}_stderr"] = fits[key]["exponent_stderr"] if key in fits \
                 else None
+    if fit is not None:
+        # the time origin is a systematic: t0 = gap/V (kinematic contact) by default;
+        # refit the same frames with t0 = 0 (release; the kernels already overlap) and
+        # t0 = 2 gap/V
+        y = np.array(series[fit_on], dtype=float) / D
+        t = np.array(series["t"])
+        lo, hi = fit["t_hat_range"]
+        for name, t0 in (("exponent_t0_zero", 0.0), ("exponent_t0_double", 2 * geo["t0"])):
+            sh = (geo["t0"] - t0) * V / D
+            fit[name] = power_law_fit((t - t0) * V / D, y, lo + sh - 1e-9,
+                                      hi + sh + 1e-9)["exponent"]
     fit_error = None if fit else "; ".join(f"{k}: {v}" for k, v in errors.items())
     txs = np.array(track_x)  # (T, 2, 3)
     traj = {}
