@@ -77,7 +77,18 @@ def _sweeps() -> list[Sweep]:
             snakefile=REPO / "tests" / "slurm" / "Snakefile",
             configfile=REPO / "tests" / "slurm" / "config.yaml",
             targets=("results/sweep.csv",),
-        )
+        ),
+        # the real pipeline (Snakefile, workflow/rules/*.smk): two coarse elliptical-drop
+        # runs, their measurements and tidy table (tests/workflow/tiny.yaml).  Compared:
+        # the per-run measurements (the tables carry wall times, the run files
+        # provenance, which differ between the two runs by design)
+        Sweep(
+            name="isph-tiny",
+            snakefile=REPO / "Snakefile",
+            configfile=REPO / "tests" / "workflow" / "tiny.yaml",
+            targets=("results/tables/quick/elliptical.csv",),
+            compare=("results/runs/**/*.json",),
+        ),
     ]
 
 

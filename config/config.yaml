@@ -1,0 +1,311 @@
+# isph studies (Nair & Pöschel, Chem. Eng. Sci. 2018).  Keys: config/README.md;
+# schema: workflow/schemas/config.schema.yaml (unknown keys are rejected).
+#
+# A generic study section: the scene (config/scenes/<scene>.yaml), the metrics
+# (`isph measure`), which metric fields are the table's measured / reference / error,
+# a target |error| for the speed-vs-accuracy table, and per suite (quick, paper) a grid
+# (product of axes) and/or cases (a list).  Axes are engine config keys
+# (`isph keys SCENE`), or `resolution` (numerics.dx = length / resolution), or
+# `periods` / `frames_per_period` (t_end and output.every in units of the drop's
+# Rayleigh period, Eqs. 26-27).  `set` holds overrides for every run.
+
+# studies built by `quick` and `paper` (generic ones below, and other engineers'
+# sections whose rules `<name>_quick` / `<name>_paper` are then pulled in)
+studies:
+  - elliptical
+  - hydrostatic
+  - drop_resolution
+  - sigma_scaling
+  - drop_3d
+  - contact_angle
+  - capillary_rise
+  - laplace
+  - stability
+  - free_surface_ellipse
+  - free_surface_drop
+  - bridge
+  - splash
+
+# scene files: <scenes_dir>/<scene>.yaml (relative to the repository)
+scenes_dir: config/scenes
+
+# per-run job defaults (a study may override each)
+defaults:
+  threads: 1          # numba threads per run; two 1-thread runs beat one 2-thread run
+  mem_mb: 2000        # -> Slurm --mem
+  runtime: 30         # minutes -> Slurm -t
+
+# short names of axes in run ids (results/runs/<study>/<suite>/<run id>.h5)
+aliases:
+  numerics.h_ratio: hr
+  numerics.dt_safety: dts
+  numerics.free_surface: fs
+  numerics.dx: dx
+  fluid.sigma: sigma
+  fluid.rho: rho
+  wall.contact_angle_deg: theta
+  resolution: res
+  dim: d
+  gravity: g
+
+# ------------------------------------------------------------------ engine checks
+elliptical:                    # Monaghan (1994) elliptical drop: free-surface PPE alone
+  scene: elliptical_drop
+  length: 2.0                  # resolution = particles across the initial diameter
+  metrics: [ellipse]
+  diagnostics: [pressure_noise, spray, volume_change]
+  columns:
+    measured: ellipse.p_centre
+    reference: ellipse.p_centre_exact
+    error: ellipse.p_centre_error
+  target: 0.05                 # centre pressure within 5 %
+  quick:
+    grid:
+      resolution: [24, 40, 80]
+      numerics.h_ratio: [2.0, 3.0]
+  paper:
+    grid:
+      resolution: [40, 80, 160]
+      numerics.h_ratio: [1.3, 2.0, 3.0]
+
+hydrostatic:                   # tank at rest under gravity: p = rho g (H - y)
+  scene: hydrostatic_tank
+  length: 0.1                  # resolution = particles across the depth H
+  metrics: [hydrostatic]
+  columns:
+    error: hydrostatic.max_rel_error
+  target: 0.02
+  quick:
+    grid:
+      resolution: [20]
+  paper:
+    grid:
+      resolution: [20, 40, 80]
+
+# ------------------------------------------------------- oscillating drops (§3.1)
+drop_resolution:               # Fig. 4 (and Fig. 5 from the same runs)
+  scene: oscillating_drop      # ellipse A = 2.0, B = 1.6 at rest, sigma = rho = 1
+  length: 2.0                  # resolution = A/dx
+  metrics: [oscillation, fluctuation]
+  columns:
+    measured: oscillation.period
+    reference: oscillation.period_exact
+    error: oscillation.period_error
+  target: 0.05
+  quick:
+    set: {periods: 3, frames_per_period: 30}
+    grid:
+      numerics.h_ratio: [1.25, 2.75, 3.75]
+      resolution: [20, 40]
+  paper:
+    set: {periods: 4, frames_per_period: 100}
+    grid:
+      numerics.h_ratio: [1.25, 1.75, 2.25, 2.75, 3.25, 3.75]
+      resolution: [40, 80, 160]
+    threads: 4
+    runtime: 600
+
+sigma_scaling:                 # Fig. 3: sigma measured from the period vs sigma set
+  scene: oscillating_drop
+  length: 2.0
+  metrics: [oscillation]
+  set: {numerics.h_ratio: 3.75}
+  columns:
+    measured: oscillation.sigma_measured
+    reference: fluid.sigma
+    error: oscillation.period_error
+  target: 0.05
+  quick:
+    set: {periods: 3, frames_per_period: 30, resolution: 20}
+    cases:
+      - {fluid.rho: 1.0}
+      - {fluid.rho: 10.0}
+    grid:
+      fluid.sigma: [0.01, 0.1, 1.0, 10.0]
+  paper:
+    set: {periods: 4, frames_per_period: 60}
+    cases:
+      - {dim: 2, fluid.rho: 1.0, resolution: 40}
+      - {dim: 2, fluid.rho: 10.0, resolution: 40}
+      - {dim: 2, fluid.rho: 100.0, resolution: 40}
+      - {dim: 3, fluid.rho: 1.0, resolution: 24}
+    grid:
+      fluid.sigma: [0.001, 0.01, 0.1, 1.0, 10.0]
+  runtime: 240
+
+drop_3d:                       # Fig. 2 (3D; its 2D trace is drop_resolution's finest run)
+  scene: oscillating_drop      # prolate spheroid A = 2.0, B = 1.6 at rest
+  length: 2.0
+  metrics: [oscillation]
+  columns:
+    measured: oscillation.period
+    reference: oscillation.period_exact
+    error: oscillation.period_error
+  target: 0.05
+  set: {dim: 3}
+  threads: 2
+  quick:
+    set: {periods: 3, frames_per_period: 30}
+    cases:
+      - {resolution: 16, numerics.h_ratio: 2.5}
+  paper:
+    set: {periods: 4, frames_per_period: 100}
+    cases:
+      - {resolution: 20, numerics.h_ratio: 3.0}
+      - {resolution: 40, numerics.h_ratio: 3.75}
+    threads: 16
+    mem_mb: 16000
+    runtime: 2880
+
+# ------------------------------------------------------------ wetting (§3.2, §3.3)
+contact_angle:                 # Figs. 7 and 8: sessile drops at angles from Eq. 24
+  scene: sessile_drop          # semicircle / hemisphere R0 = 1 at rest on a wall
+  length: 1.0                  # resolution = R0/dx
+  metrics: [contact_angle]
+  columns:
+    measured: contact_angle.angle_paper
+    reference: contact_angle.angle_expected
+    error: contact_angle.error_deg
+  target: 5.0                  # degrees
+  quick:
+    set: {resolution: 10, numerics.t_end: 10.0, output.every: 0.2}
+    cases:                     # dewetting drops get gravity (Bond 0.1), as in the paper
+      - {dim: 2, wall.contact_angle_deg: 30}
+      - {dim: 2, wall.contact_angle_deg: 60}
+      - {dim: 2, wall.contact_angle_deg: 90}
+      - {dim: 2, wall.contact_angle_deg: 120, gravity: [0.0, -0.1]}
+      - {dim: 2, wall.contact_angle_deg: 150, gravity: [0.0, -0.1]}
+  paper:
+    set: {resolution: 20, numerics.t_end: 15.0, output.every: 0.1}
+    cases:
+      - {dim: 2, wall.contact_angle_deg: 30}
+      - {dim: 2, wall.contact_angle_deg: 60}
+      - {dim: 2, wall.contact_angle_deg: 90}
+      - {dim: 2, wall.contact_angle_deg: 120, gravity: [0.0, -0.1]}
+      - {dim: 2, wall.contact_angle_deg: 150, gravity: [0.0, -0.1]}
+      - {dim: 3, wall.contact_angle_deg: 30, resolution: 10, numerics.h_ratio: 3.0}
+      - {dim: 3, wall.contact_angle_deg: 60, resolution: 10, numerics.h_ratio: 3.0}
+      - {dim: 3, wall.contact_angle_deg: 120, gravity: [0.0, 0.0, -0.1], resolution: 10,
+         numerics.h_ratio: 3.0}
+    threads: 16
+    mem_mb: 16000
+    runtime: 2880
+
+capillary_rise:                # Table 1: rise in a 2D slot, theta = 30 deg
+  scene: capillary_rise        # water-like liquid, sigma chosen so Jurin(0.5 mm) = 5.01 mm
+  metrics: [rise]
+  columns:                     # mean column height vs Jurin + meniscus (isph measure rise)
+    measured: rise.height_mean
+    reference: rise.jurin_mean
+    error: rise.error
+  target: 0.1
+  quick:                       # 4-8 particles across the slot: a smoke test of Table 1
+    set:
+      numerics.dx: 1.25e-4
+      numerics.h_ratio: 2.5
+      numerics.t_end: 0.15
+      output.every: 0.005
+      geometry.domain_width: 6.0e-3
+    cases:                     # start near Jurin's height to shorten the transient
+      - {name: w0.50mm, geometry.width: 0.5e-3, initial.column_height: 5.0e-3}
+      - {name: w0.75mm, geometry.width: 0.75e-3, initial.column_height: 3.25e-3}
+      - {name: w1.00mm, geometry.width: 1.0e-3, initial.column_height: 2.5e-3}
+  paper:                       # the paper: dx = 0.03125 mm, h/dx = 3.5, flat start
+    set: {numerics.dx: 3.125e-5, numerics.h_ratio: 3.5, numerics.t_end: 0.3}
+    cases:
+      - {name: w0.50mm, geometry.width: 0.5e-3}
+      - {name: w0.75mm, geometry.width: 0.75e-3}
+      - {name: w1.00mm, geometry.width: 1.0e-3}
+    threads: 8
+    mem_mb: 8000
+    runtime: 1440
+
+laplace:                       # static drop: Young-Laplace jump sigma/R (2D), 2 sigma/R (3D)
+  scene: static_drop           # square of side L = 1.6 relaxing to a circle
+  length: 1.6                  # resolution = L/dx
+  metrics: [laplace]
+  columns:
+    measured: laplace.dp
+    reference: laplace.dp_exact
+    error: laplace.error
+  target: 0.05
+  quick:
+    set: {numerics.t_end: 6.0, output.every: 0.2}
+    grid:
+      resolution: [16, 32]
+  paper:
+    set: {numerics.t_end: 10.0, output.every: 0.1}
+    cases:
+      - {dim: 2}
+      - {dim: 3, threads: 8}
+    grid:
+      resolution: [32, 64]
+
+# ----------------------------------------------------------- numerics: stability
+stability:                     # h/dx x dt safety factor (Eq. 10; > 1 exceeds it)
+  scene: oscillating_drop
+  length: 2.0
+  metrics: [oscillation]
+  columns:
+    measured: oscillation.period
+    reference: oscillation.period_exact
+    error: oscillation.period_error
+  target: 0.05
+  stability_tolerance: null    # (a number: |period error| above it also counts as over-damped)
+  quick:
+    set: {periods: 2.5, frames_per_period: 30, resolution: 20}
+    grid:
+      numerics.h_ratio: [1.25, 2.75, 3.75]
+      numerics.dt_safety: [0.5, 1.0, 2.0, 4.0]
+  paper:
+    set: {periods: 4, frames_per_period: 60, resolution: 40}
+    grid:
+      numerics.h_ratio: [1.25, 1.75, 2.25, 2.75, 3.25, 3.75]
+      numerics.dt_safety: [0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0]
+  runtime: 240
+
+free_surface_ellipse:          # heuristic free surface vs Nair-Tomar: elliptical drop
+  scene: elliptical_drop
+  length: 2.0
+  metrics: [ellipse]
+  diagnostics: [pressure_noise, spray, volume_change]
+  columns:
+    measured: ellipse.p_centre
+    reference: ellipse.p_centre_exact
+    error: ellipse.p_centre_error
+  target: 0.05
+  set: {numerics.h_ratio: 2.0}
+  quick:
+    set: {resolution: 40}
+    grid:
+      numerics.free_surface: [nair_tomar, heuristic]
+  paper:
+    set: {resolution: 160}
+    grid:
+      numerics.free_surface: [nair_tomar, heuristic]
+
+free_surface_drop:             # heuristic free surface vs Nair-Tomar: oscillating drop
+  scene: oscillating_drop
+  length: 2.0
+  metrics: [oscillation]
+  diagnostics: [pressure_noise, spray, volume_change]
+  columns:
+    measured: oscillation.period
+    reference: oscillation.period_exact
+    error: oscillation.period_error
+  target: 0.05
+  set: {numerics.h_ratio: 3.75}
+  quick:
+    set: {periods: 3, frames_per_period: 30, resolution: 20}
+    grid:
+      numerics.free_surface: [nair_tomar, heuristic]
+  paper:
+    set: {periods: 4, frames_per_period: 60, resolution: 80}
+    grid:
+      numerics.free_surface: [nair_tomar, heuristic]
+  runtime: 240
+
+# ------------------------------------------------- other engineers' studies
+# (bridge.smk, splash.smk validate their own sections; defaults live in their files)
+bridge: {}
+splash: {}

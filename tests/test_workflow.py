@@ -1,0 +1,187 @@
+"""The Snakemake workflow (Snakefile, workflow/rules/*.smk, config/config.yaml).
+
+* ``snakemake --lint`` is clean;
+* the config schema rejects a misspelt key and names it;
+* a dry run of the default target (``quick``) plans every study;
+* a tiny config (tests/workflow/tiny.yaml) runs end to end in a temporary directory,
+  produces its tidy table, and a second invocation has nothing to do;
+* the same tiny run goes through a real Slurm via tests/test_slurm.py's driver
+  (``test_slurm.py::test_slurm_sweep_matches_local[isph-tiny]``; skipped without Slurm).
+
+Runs in separate working directories (``--directory``) so the repository's results/
+stay untouched; the workflow's own config/config.yaml is the base every --configfile is
+layered on (workflow/rules/common.smk), and config/ is linked in so that studies with
+repository-relative inputs resolve.
+"""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+TINY = REPO / "tests" / "workflow" / "tiny.yaml"
+TIMEOUT = 300
+
+pytest.importorskip("snakemake")
+
+
+def smk(args, workdir, timeout=TIMEOUT):
+    """Run snakemake on the repository's Snakefile in ``workdir``; (rc, output)."""
+    cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(REPO / "Snakefile"),
+           "--directory", str(workdir), "--workflow-profile", "none", *args]
+    env = dict(os.environ)
+    env.pop("SNAKEMAKE_PROFILE", None)
+    p = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, timeout=timeout,
+                       env=env)
+    return p.returncode, p.stdout + p.stderr
+
+
+@pytest.fixture
+def workdir(tmp_path):
+    (tmp_path / "config").symlink_to(REPO / "config", target_is_directory=True)
+    return tmp_path
+
+
+def test_lint_is_clean(tmp_path):
+    rc, out = smk(["--lint"], REPO)
+    assert rc == 0, out[-3000:]
+    assert "Lints for" not in out, out[-3000:]
+
+
+def test_misspelt_config_key_is_named(workdir):
+    cfg = workdir / "bad.yaml"
+    cfg.write_text(yaml.safe_dump({"stability": {"quick": {"gird": {"numerics.h_ratio": [2.0]}}}}))
+    rc, out = smk(["-n", "--configfile", str(cfg)], workdir, timeout=120)
+    assert rc != 0, out[-2000:]
+    assert "Error validating config file" in out, out[-2000:]
+    assert "'gird' was unexpected" in out, out[-2000:]
+
+
+def _merged(over):
+    def merge(a, b):
+        out = dict(a)
+        for k, v in b.items():
+            out[k] = merge(a[k], v) if isinstance(v, dict) and isinstance(a.get(k), dict) else v
+        return out
+    return merge(yaml.safe_load((REPO / "config" / "config.yaml").read_text()), over)
+
+
+@pytest.mark.parametrize("bad, name", [
+    ({"studys": ["elliptical"]}, "studys"),
+    ({"drop_resolution": {"targte": 0.1}}, "targte"),
+    ({"laplace": {"paper": {"cases": [{"numerics.h-ratio": 3.0}]}}}, "numerics.h-ratio"),
+    ({"defaults": {"threads": 0}}, "threads"),
+    ({"elliptical": {"columns": {"measure": "ellipse.p_centre"}}}, "measure"),
+])
+def test_schema_rejects_and_names(bad, name):
+    """The same schema in process (fast): every mapping rejects unknown keys."""
+    import jsonschema
+    schema = yaml.safe_load((REPO / "workflow" / "schemas" / "config.schema.yaml").read_text())
+    jsonschema.Draft202012Validator(schema).validate(_merged({}))  # the shipped config is valid
+    with pytest.raises(jsonschema.ValidationError) as e:
+        jsonschema.Draft202012Validator(schema).validate(_merged(bad))
+    assert name in str(e.value.message) or name in str(list(e.value.path)), e.value.message
+
+
+def test_config_is_valid_and_has_both_suites():
+    cfg = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+    studies = [k for k, v in cfg.items() if isinstance(v, dict) and "scene" in v]
+    for s in studies:
+        assert cfg[s]["quick"] and cfg[s]["paper"], s
+        assert (REPO / "config" / "scenes" / f"{cfg[s]['scene']}.yaml").is_file(), s
+    # the paper's Fig. 4 sweep
+    g = cfg["drop_resolution"]["paper"]["grid"]
+    assert g["numerics.h_ratio"] == [1.25, 1.75, 2.25, 2.75, 3.25, 3.75]
+    assert g["resolution"] == [40, 80, 160]
+    # Fig. 3: sigma (hence s) over at least three decades, two densities
+    sig = cfg["sigma_scaling"]["quick"]["grid"]["fluid.sigma"]
+    assert max(sig) / min(sig) >= 1e3
+    assert len({c["fluid.rho"] for c in cfg["sigma_scaling"]["quick"]["cases"]}) >= 2
+    # stability map goes above the Eq. 10 limit
+    assert max(cfg["stability"]["quick"]["grid"]["numerics.dt_safety"]) > 1
+
+
+def test_dry_run_of_default_target(workdir):
+    rc, out = smk(["-n"], workdir, timeout=180)
+    assert rc == 0, out[-3000:]
+    for rule in ("run", "measure", "table", "fig_oscillation", "fig_contact", "table1_rise",
+                 "fig_stability", "fig_free_surface", "speed_accuracy", "fig_engine",
+                 "fig_laplace"):
+        assert f"\n{rule} " in out, f"rule {rule} not planned:\n{out[-3000:]}"
+    for path in ("results/figures/quick/fig4_resolution.png",
+                 "results/tables/quick/table1_rise.csv",
+                 "results/figures/quick/stability_map.png",
+                 "results/tables/quick/speed_accuracy.csv"):
+        assert path in out, path
+
+
+def test_tiny_end_to_end(workdir):
+    target = "results/tables/quick/elliptical.csv"
+    rc, out = smk(["--cores", "2", "--configfile", str(TINY), "quick"], workdir)
+    assert rc == 0, out[-4000:]
+    df = pd.read_csv(workdir / target)
+    assert len(df) == 2
+    for col in ("run", "resolution", "numerics.h_ratio", "measured", "reference", "error",
+                "wall_s", "steps", "status", "class"):
+        assert col in df.columns, col
+    assert set(df["status"]) == {"ok"}
+    assert (df["wall_s"] > 0).all() and (df["steps"] > 0).all()
+    assert (workdir / "results/figures/quick/engine.png").stat().st_size > 10_000
+    summary = pd.read_csv(workdir / "results/tables/quick/speed_accuracy.csv")
+    assert list(summary["study"]) == ["elliptical"]
+    # a second invocation has nothing to do
+    rc, out = smk(["-n", "--configfile", str(TINY), "quick"], workdir)
+    assert rc == 0 and "Nothing to be done" in out, out[-2000:]
+
+
+# ------------------------------------------------------------ isph.aggregate (unit)
+def test_pareto_front_and_cheapest():
+    from isph.aggregate import cheapest_meeting, pareto_front
+    cost = [1.0, 2.0, 3.0, 4.0, float("nan")]
+    err = [0.5, 0.1, 0.2, 0.05, 0.01]
+    assert list(pareto_front(cost, err)) == [True, True, False, True, False]
+    df = pd.DataFrame({"run": list("abcde"), "wall_s": cost, "abs_error": err,
+                       "status": ["ok", "ok", "ok", "unstable", "ok"]})
+    assert cheapest_meeting(df, 0.15)["run"] == "b"
+    assert cheapest_meeting(df, 0.06) is None  # d is unstable, e has no wall time
+    assert cheapest_meeting(df, None) is None
+
+
+def test_classify():
+    from isph.aggregate import classify
+    assert classify("failed") == "failed"
+    assert classify("unstable", False) == "unstable"
+    assert classify("ok", True) == "over-damped"
+    assert classify("ok", False, error=0.4, tolerance=0.25) == "over-damped"
+    assert classify("ok", False, error=0.1, tolerance=0.25) == "stable"
+    assert classify("ok", None) == "stable"
+
+
+def test_tidy_table_row_per_run():
+    from isph.aggregate import tidy_table
+    runs = {"hr=2": {"axes": {"numerics.h_ratio": 2.0}, "derived": {"resolution": 20},
+                     "set": {"numerics.h_ratio": 2.0, "numerics.dx": 0.1, "fluid.sigma": 1.0}},
+            "hr=3": {"axes": {"numerics.h_ratio": 3.0}, "derived": {"resolution": 20},
+                     "set": {"numerics.h_ratio": 3.0, "numerics.dx": 0.1, "fluid.sigma": 1.0}}}
+    status = {"status": "ok", "message": "", "steps": 10}
+    records = {"hr=2": {"status": status, "oscillation": {"period": 2.2, "period_error": 0.1,
+                                                          "sigma_measured": 0.8,
+                                                          "overdamped": False}},
+               "hr=3": {"status": {**status, "status": "unstable"},
+                        "oscillation": {"error": "ValueError: no period"}}}
+    bench = {"hr=2": {"wall_s": 3.0, "cpu_s": 2.5, "max_rss_mb": 100.0}}
+    df = tidy_table("s", "quick", runs, records, bench,
+                    columns={"measured": "oscillation.sigma_measured",
+                             "reference": "fluid.sigma", "error": "oscillation.period_error"})
+    assert list(df["run"]) == ["hr=2", "hr=3"]
+    r0, r1 = df.iloc[0], df.iloc[1]
+    assert (r0["measured"], r0["reference"], r0["error"], r0["wall_s"]) == (0.8, 1.0, 0.1, 3.0)
+    assert r0["class"] == "stable" and r1["class"] == "unstable"
+    assert r0["resolution"] == 20 and r0["oscillation.period"] == 2.2
+    assert pd.isna(r1["measured"]) and pd.isna(r1["wall_s"])

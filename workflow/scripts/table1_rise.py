@@ -1,0 +1,20 @@
+"""Table 1 of the paper (CSV + Markdown) and its chart (isph.plots.table1)."""
+from pathlib import Path
+
+import pandas as pd
+
+from isph import plots
+from isph._numba import set_threads
+from isph.aggregate import to_markdown
+
+sm = snakemake  # noqa: F821 (injected by Snakemake)
+set_threads(sm.threads)
+t1 = plots.table1(pd.read_csv(sm.input.table))
+t1.to_csv(sm.output.csv, index=False, float_format="%.4g")
+Path(sm.output.md).write_text(
+    f"# Table 1: capillary rise in a 2D slot, θ = 30° ({sm.wildcards.suite})\n\n"
+    "Heights in mm above the outer level: Jurin's law for the meniscus bottom and for the\n"
+    "mean column height (meniscus area included), this run's SPH values, and the paper's.\n\n"
+    + to_markdown(t1, floatfmt="{:.3g}"))
+plots.save(plots.fig_table1(t1), sm.output.png, sm.output.pdf)
+Path(sm.log[0]).write_text(f"{sm.output.csv}\n")
