@@ -557,7 +557,7 @@ def run_speed(timings, log, n_particles, n_fluid):
             "max_speed": float(np.max(log["max_speed"])) if steps else math.nan}
 
 
-def project_run(bench, ref, target, threads=32, efficiency=(0.5, 0.9), rss_bench_mb=None,
+def project_run(bench, ref, target, threads=32, efficiency=(0.25, 0.75), rss_bench_mb=None,
                 rss_base_mb=250.0, cpu_per_wall=None):
     """Cost of a long run (``target``) from a short run at its resolution (``bench``) and
     a complete run at another resolution (``ref``, for the time-step history).
@@ -574,7 +574,8 @@ def project_run(bench, ref, target, threads=32, efficiency=(0.5, 0.9), rss_bench
       reference's mean PPE iterations over the mean of its first ``bench.steps``
       (the bench sees only the free fall before contact);
     * threads: perfect scaling divided by a parallel efficiency in ``efficiency``
-      (not measured here — a 2-core machine);
+      (not measured here — a 2-core machine; the PPE's CSR mat-vec is bound by memory
+      bandwidth, so 25–75 % on 32 cores is assumed);
     * a shared machine: with ``cpu_per_wall`` (the bench's CPU time over its wall time,
       < 1 when other jobs took part of the core) the wall times are also given for a
       dedicated core (``*_dedicated``);

@@ -21,8 +21,9 @@ DEFAULTS = {
         "preview": {"scene_file": "config/scenes/splash_crown_preview.yaml", "set": {},
                     "threads": 1, "mem_mb": 2000, "runtime": 180},
         # paper resolution; mem_mb / runtime from results/splash/paper_projection.md
+        # (measured projection: 6.5-16 GiB; 1-3 h on 32 dedicated cores, 24 h on one)
         "paper": {"scene_file": "config/scenes/splash_crown.yaml", "set": {},
-                  "threads": 32, "mem_mb": 24000, "runtime": 4320},
+                  "threads": 32, "mem_mb": 24000, "runtime": 720},
         # the paper's dx and h/dx on a 4 mm trough, about 5 steps: cost per particle-step
         "bench": {"scene_file": "config/scenes/splash_crown.yaml",
                   "set": {"geometry.trough_width": 4.0e-3, "numerics.t_end": 2.0e-5,
