@@ -123,7 +123,7 @@ def test_dry_run_of_default_target(workdir):
 
 def test_tiny_end_to_end(workdir):
     target = "results/tables/quick/elliptical.csv"
-    rc, out = smk(["--cores", "2", "--configfile", str(TINY), "quick"], workdir)
+    rc, out = smk(["quick", "--cores", "2", "--configfile", str(TINY)], workdir)
     assert rc == 0, out[-4000:]
     df = pd.read_csv(workdir / target)
     assert len(df) == 2
@@ -136,7 +136,7 @@ def test_tiny_end_to_end(workdir):
     summary = pd.read_csv(workdir / "results/tables/quick/speed_accuracy.csv")
     assert list(summary["study"]) == ["elliptical"]
     # a second invocation has nothing to do
-    rc, out = smk(["-n", "--configfile", str(TINY), "quick"], workdir)
+    rc, out = smk(["quick", "-n", "--configfile", str(TINY)], workdir)
     assert rc == 0 and "Nothing to be done" in out, out[-2000:]
 
 

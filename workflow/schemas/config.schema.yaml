@@ -3,7 +3,7 @@ title: isph workflow configuration (config/config.yaml)
 description: >
   Top level: the list of studies to build, job defaults, run-id aliases, one section per
   generic study ($defs/study) and free-form sections of other engineers' studies
-  (bridge, splash), which their own .smk files validate.  Every mapping rejects unknown
+  (bridge, splash, bench), which their own .smk files validate.  Every mapping rejects unknown
   keys, so a misspelt key fails with its name.
 type: object
 additionalProperties: false
@@ -49,6 +49,9 @@ properties:
     type: object
   splash:
     description: splash crown (workflow/rules/splash.smk)
+    type: object
+  bench:
+    description: core benchmark (workflow/rules/bench.smk)
     type: object
 
 $defs:
