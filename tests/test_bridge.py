@@ -122,7 +122,9 @@ def test_k_section_helpers():
     assert next_round({0.4: "agglomerated", 0.44: "ruptured"}, 2, 0.05)[3]
     v, lo, hi, _ = next_round({0.5: "agglomerated"}, 2, 0.05)
     assert v == [1.0, 2.0] and math.isinf(hi)
-    assert next_round({0.5: "ruptured"}, 2, 0.05)[0] == [0.25, 0.125]
+    assert next_round({0.5: "ruptured"}, 2, 0.05)[0] == [0.125, 0.25]
+    assert next_round({0.5: "ruptured"}, 2, 0.05, v_min=0.2)[0] == [0.2, 0.25]  # floor
+    assert next_round({0.1: "ruptured"}, 2, 0.05, v_min=0.1)[0] == []       # at the floor
     assert bracket_of({0.2: "ruptured", 0.3: "agglomerated", 0.1: "agglomerated"}) == \
         (0.1, 0.2, False)
     with pytest.raises(ValueError):
@@ -146,8 +148,9 @@ def test_scene_models_only_the_cap():
     assert np.all(setup.kind[:nf] == FLUID) and np.all(setup.kind[nf:] == SOLID)
     assert np.array_equal(b.rb.pid, np.arange(nf, len(setup.x)))   # ordering kept
     assert nf == 2 * round(536e-18 / der.dx ** 3)
-    # a 60° cap keeps (1 − cos 60°)/2 = 1/4 of the shell (lattice: within a few %)
-    assert info["n_solid"] / info["n_solid_full_shell"] == pytest.approx(0.25, rel=0.06)
+    # a 70° cap keeps (1 − cos 70°)/2 = 33 % of the shell (lattice: within a few %)
+    frac = (1 - math.cos(math.radians(70.0))) / 2
+    assert info["n_solid"] / info["n_solid_full_shell"] == pytest.approx(frac, rel=0.06)
     M, I = solid_sphere(R, 2500.0, 3)
     assert np.allclose(b.rb.mass, M) and np.allclose(b.rb.com[:, 1:], 0.0)
     assert np.allclose(np.einsum("bii->bi", b.rb.inertia_body), I)
@@ -205,6 +208,35 @@ def test_measure_cli(tiny_run):
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
     assert d["outcome"] == "ruptured" and len(d["series"]["t"]) > 10
+
+
+def test_tiny_collision_restart_is_bitwise(tiny_run, tmp_path):
+    """Resumed from a frame after the launch, the run stops at the same step with the
+    same bodies, fluid and monitor state (held/released flags, outcome times)."""
+    import h5py
+    out, status, message, sim = tiny_run
+    b = tmp_path / "resumed.h5"
+    shutil.copy(out, b)
+    with h5py.File(b, "r+") as f:
+        names = sorted(f["frames"])
+        for n in names[4:]:                         # keep t = 0 … 3 µs (launch at 1 µs)
+            del f["frames"][n]
+    cfg = config.load(REPO / "config/scenes/liquid_bridge.yaml",
+                      {"numerics.dx": 2.5e-6, "initial.approach_velocity": 5.0,
+                       "initial.settle_time": 1.0e-6, "numerics.t_end": 4.0e-5,
+                       "output.every": 1.0e-6, "monitor.linger": 1.0e-6,
+                       "geometry.cap_half_angle_deg": 75.0, "output.progress": False})
+    status2, message2, _ = run(cfg, out=str(b), resume=True, progress=False)
+    assert (status2, message2) == (status, message)
+    fa, fb = list(read_frames(out))[-1], list(read_frames(b))[-1]
+    assert fa.step == fb.step
+    for k in ("x", "v", "p"):
+        assert np.array_equal(getattr(fa, k), getattr(fb, k)), k
+    for k in fa.bodies:
+        if not k.startswith("trace_"):
+            a, c = np.asarray(fa.bodies[k]), np.asarray(fb.bodies[k])
+            nan = np.issubdtype(a.dtype, np.floating)
+            assert np.array_equal(a, c, equal_nan=nan), k
 
 
 @pytest.mark.skipif(shutil.which("snakemake") is None, reason="snakemake not installed")

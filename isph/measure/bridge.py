@@ -341,10 +341,10 @@ def measure_bridge(path, snapshots=6):
                       "solid_saved_fraction": 1 - 2 * n_cap / (2 * n_full),
                       "total_if_full_shell": n_fluid + 2 * n_full},
         "cap_reach_deg": cap_reach,
-        "cap_half_angle_deg": float(geo.get("cap_half_angle_deg", 60.0)),
+        "cap_half_angle_deg": float(geo.get("cap_half_angle_deg", 70.0)),
         "kernel_reach_deg": math.degrees(2 * h / R),
         "cap_ok": max(cap_reach) + math.degrees(2 * h / R)
-        <= float(geo.get("cap_half_angle_deg", 60.0)) + 1e-9,
+        <= float(geo.get("cap_half_angle_deg", 70.0)) + 1e-9,
     }
     if "dt" in lg and len(lg["dt"]):
         out["dt_mean"] = float(np.mean(lg["dt"]))
@@ -366,24 +366,30 @@ def bracket_of(results):
     return lo, hi, monotone
 
 
-def next_round(results, k, tolerance, expand=2.0):
-    """Velocities for the next round of a k-section search, or [] when converged.
+def next_round(results, k, tolerance, expand=2.0, v_min=0.0, v_max=math.inf):
+    """Velocities for the next round of a k-section search, or [] when done.
 
-    results {velocity: outcome}; undecided runs count as neither.  With a bracket
+    results {velocity: outcome} (agglomerated / ruptured only).  With a bracket
     [lo, hi] of width ≥ tolerance: k points lo + (hi − lo) i/(k+1).  Without a
     rupture (agglomeration) yet: k points above the largest v by factors expand^i
-    (below the smallest, by 1/expand^i).  Returns (velocities, lo, hi, converged).
+    (below the smallest, by 1/expand^i), kept within [v_min, v_max]; none left there
+    → [] (the search stops at its floor / ceiling).  Returns (velocities, lo, hi,
+    converged).
     """
     lo, hi, _ = bracket_of(results)
     if math.isinf(hi) and math.isinf(lo):
         raise ValueError("next_round: no decided run yet")
+    tried = set(results)
     if math.isinf(hi):
-        return [lo * expand ** i for i in range(1, k + 1)], lo, hi, False
-    if math.isinf(lo):
-        return [hi / expand ** i for i in range(1, k + 1)], lo, hi, False
-    if hi - lo < tolerance:
+        vs = [min(lo * expand ** i, v_max) for i in range(1, k + 1)]
+    elif math.isinf(lo):
+        vs = [max(hi / expand ** i, v_min) for i in range(1, k + 1)]
+    elif hi - lo < tolerance:
         return [], lo, hi, True
-    return [lo + (hi - lo) * i / (k + 1) for i in range(1, k + 1)], lo, hi, False
+    else:
+        return [lo + (hi - lo) * i / (k + 1) for i in range(1, k + 1)], lo, hi, False
+    vs = sorted({v for v in vs if not any(abs(v - t) <= 1e-9 * max(v, t) for t in tried)})
+    return vs, lo, hi, False
 
 
 def richardson(dx, values):

@@ -3,7 +3,11 @@ r"""Two wet spheres collide head-on; their drops form a liquid bridge (paper §4
 Geometry (3D, axis x).  Two spheres of diameter ``geometry.sphere_diameter`` (paper
 50 µm) each carry half of ``geometry.liquid_volume`` (paper 1072 µm³) as a sessile drop
 on the facing side: a spherical cap of radius r whose centre lies at distance δ from
-the sphere centre, with the static contact angle θ (``wall.contact_angle_deg``),
+the sphere centre, with the static contact angle θ (``wall.contact_angle_deg``; the
+paper gives none; default 90°: at Δx = 1.5 µm a drop of θ ≤ 75° is two to three
+particles thick and sinks into the wall particles — 60 % of the liquid inside R
+within 3 µs at 30°, a third at 60° — with this engine's wall model, which the sessile-
+drop scene shows too at R₀/Δx = 4; at 90° no liquid enters the wall while settling),
 
     δ² = R² + r² − 2 R r cos θ,
     V_drop = 4/3 π r³ − V_lens(R, r, δ),
@@ -19,9 +23,11 @@ centred lattices) outside the sphere and inside the cap.  Wall particles fill on
 shell of the kernel support, thickness 2h (``geometry.shell_thickness``), and only the
 cap of half-angle ``geometry.cap_half_angle_deg`` about the facing axis that liquid can
 reach: the wetted half-angle of a bridge of volume V between touching spheres is about
-(2V/(πR³))^¼ (≈ 26° here) plus the kernel reach 2h/R (≈ 21° at Δx = 1.5 µm); default
-60°, i.e. (1 − cos 60°)/2 = 25 % of the full shell (180° = full shell, for the check
-that the outcome does not change).  Mass and inertia are those of the full solid
+(2V/(πR³))^¼ (≈ 26° here), but liquid squeezed out of the gap at contact spreads to a
+ring reaching 44° (measured, 0.2 m/s at Δx = 1.5 µm; 22° at 1 m/s), plus the kernel
+reach 2h/R (≈ 21° at Δx = 1.5 µm): default 70°, i.e. (1 − cos 70°)/2 = 33 % of the
+full shell (180° = full shell, for the check that the outcome does not change;
+``isph measure bridge`` reports ``cap_ok``).  Mass and inertia are those of the full solid
 sphere of ``solid.density`` (default glass, 2500 kg/m³), via ``rigid.solid_sphere``.
 
 Dynamics.  For ``initial.settle_time`` the spheres are held fixed and the drops relax
@@ -73,7 +79,7 @@ PARAMS = {
     "geometry.shell_thickness": Param(None, "float", "m", "wall-particle shell thickness "
                                       "inside R (default: kernel support 2h)", lo=0,
                                       lo_open=True, nullable=True),
-    "geometry.cap_half_angle_deg": Param(60.0, "float", "deg", "half-angle of the modelled "
+    "geometry.cap_half_angle_deg": Param(70.0, "float", "deg", "half-angle of the modelled "
                                          "wall cap about the facing axis (180: full shell)",
                                          lo=0, lo_open=True, hi=180),
     "geometry.asperity_height": Param(0.06e-6, "float", "m", "asperity height y_a of Ennis "

@@ -37,7 +37,8 @@
 #     searches:
 #       <name>:                         # search, quick, dx1.0, dx0.75, or a new one
 #         dx: 1.5e-6                    # m
-#         bracket: [0.2, 1.0]           # m/s, initial [lo, hi]
+#         bracket: [0.1, 0.5]           # m/s, initial [lo, hi]
+#         v_min: 0.1                    # m/s, floor of a downward expansion (v_max: ceiling)
 #         k: 2                          # velocities per round (parallel runs)
 #         tolerance: 0.05               # m/s: stop when hi - lo < tolerance
 #         max_rounds: 8                 # round 0 included

@@ -18,7 +18,9 @@ from snakemake.exceptions import WorkflowError
 
 SEARCH_DEFAULTS = {
     "dx": 1.5e-6,             # m, particle spacing of every run of the search
-    "bracket": [0.2, 1.0],    # m/s, initial [lo, hi]
+    "bracket": [0.1, 0.5],    # m/s, initial [lo, hi]
+    "v_min": 0.1,             # m/s, never below (slow runs are the costly ones)
+    "v_max": 10.0,            # m/s, never above
     "k": 2,                   # velocities per round (run in parallel)
     "tolerance": 0.05,        # m/s, stop when hi - lo < tolerance
     "max_rounds": 8,          # rounds at most (round 0 included)
@@ -42,6 +44,7 @@ DEFAULTS = {
         # the `bridge_quick` target (quick suite): dx = 2 um, two rounds, bracket ends
         # assumed (at 2.5 um the 30-particle drops fall apart while settling)
         "quick": {"dx": 2.0e-6, "bracket": [0.1, 0.5], "max_rounds": 2, "verify": False,
+                  "v_min": 0.05,
                   "tolerance": 0.05, "runtime": 20},
         # resolution study (bridge_convergence / bridge_paper)
         "dx1.0": {"dx": 1.0e-6, "runtime": 600, "mem_mb": 4000},

@@ -2,6 +2,7 @@
 bracket.csv/.json (final bracket against the paper, Kan et al. 2015 and Ennis Eq. 30)."""
 import json
 import math
+from pathlib import Path
 
 import pandas as pd
 
@@ -19,6 +20,16 @@ round_of = {}
 for rd in rounds:
     for v in rd["velocities"]:
         round_of.setdefault(f"{v:.4f}", rd["round"])
+def bench(v):
+    """Wall and CPU seconds of the run job from its Snakemake benchmark file, if any."""
+    p = Path(f"results/benchmarks/bridge/{sm.wildcards.search}/v{v}.run.tsv")
+    if not p.exists():
+        return {}
+    b = pd.read_csv(p, sep="\t").iloc[-1]
+    return {"job_wall_s": float(b["s"]), "job_cpu_s": float(b.get("cpu_time", float("nan"))),
+            "job_max_rss_mb": float(b["max_rss"])}
+
+
 rows = []
 for f in sm.input.runs:
     with open(f) as fh:
@@ -32,6 +43,7 @@ for f in sm.input.runs:
                  "n_fluid": d["particles"]["fluid"], "n_solid": d["particles"]["solid"],
                  "n_solid_full_shell": d["particles"]["solid_full_shell"],
                  "cap_ok": d["cap_ok"], "outcome_consistent": d["outcome_consistent"],
+                 **bench(v),
                  **{f"t_{k}": v for k, v in d.get("run", {}).get("timings_s", {}).items()}})
 runs = pd.DataFrame(rows).sort_values("velocity")
 runs.to_csv(sm.output.runs, index=False)
@@ -55,6 +67,7 @@ out = {"search": sm.wildcards.search, "dx": s["dx"], "lo": lo, "hi": hi,
        "tolerance": s["tolerance"], "converged": last["converged"], "monotone": last["monotone"],
        "rounds": len(rounds), "runs": int(len(runs)),
        "wall_s_total": float(runs["wall_s"].sum()),
+       "cpu_s_total": float(runs["job_cpu_s"].sum()) if "job_cpu_s" in runs else None,
        "wall_s_search": float(runs[runs["round"] != "showcase"]["wall_s"].sum()),
        "contact_angle_deg": cfg["wall.contact_angle_deg"],
        "paper": refs["paper"], "kan2015": refs["kan2015"], "ennis_paper": refs["ennis_paper"],
