@@ -5,11 +5,18 @@ Every compiled kernel in isph is decorated with :func:`njit` (serial) or
 depend on reassociation, so that runs are reproducible and restarts are bitwise.
 
 Hot kernels are compiled twice from one Python body, serially and with ``parallel=True``
-(:func:`dual`): on a small problem, or a machine whose cores are busy, waking the
-worker threads for a few-millisecond loop costs more than it saves, so
-:func:`pick` takes the serial variant below ``PARALLEL_MIN_WORK`` pairs (or matrix
-entries) and whenever numba runs on one thread.
+(:class:`Dual`).  Waking the worker threads costs microseconds on an idle machine but
+a scheduler time slice (milliseconds) on a busy one, which is more than a whole loop on
+a small problem: so below ``PARALLEL_MIN_WORK`` pairs (or matrix entries), or on one
+thread, the serial variant runs; above it a :class:`Dual` times its calls and runs the
+variant that has been faster per unit of work lately (an exponential average, the other
+variant re-tried every ``PROBE_EVERY`` calls).  Every dual kernel computes the same
+bits in both variants (sums run over chunks fixed by the problem size, never by the
+thread count), so this choice changes only the speed.  ``FORCE`` ("serial",
+"parallel" or None) overrides it (benchmarks).
 """
+import time
+
 import numba
 
 FLAGS = dict(cache=True, fastmath=False, nogil=True, error_model="numpy")
@@ -32,15 +39,69 @@ def pnjit(*args, **kw):
 prange = numba.prange
 
 
+PROBE_EVERY = 16  # calls between re-tries of the currently slower variant
+FORCE = None      # "serial" | "parallel" | None (adaptive)
+
+
+class Dual:
+    """Serial and parallel compilations of one kernel body (``prange`` is ``range`` in
+    the serial one), with the choice between them described in the module docstring.
+    ``d[0]``, ``d[1]``: the serial and parallel dispatchers."""
+
+    def __init__(self, fn):
+        self.variants = (njit(fn), pnjit(fn))
+        self.cost = [None, None]  # seconds per unit of work (exponential average)
+        self.calls = 0
+        self.__doc__ = fn.__doc__
+        self.__name__ = fn.__name__
+
+    def __getitem__(self, k):
+        return self.variants[k]
+
+    def __iter__(self):
+        return iter(self.variants)
+
+    def choose(self, work, threshold=None):
+        thr = PARALLEL_MIN_WORK if threshold is None else threshold
+        if FORCE is not None:
+            return 1 if FORCE == "parallel" and numba.get_num_threads() > 1 else 0
+        if work < thr or numba.get_num_threads() == 1:
+            return 0
+        self.calls += 1
+        for k in (1, 0):
+            if self.cost[k] is None:
+                return k
+        best = 0 if self.cost[0] <= self.cost[1] else 1
+        return 1 - best if self.calls % PROBE_EVERY == 0 else best
+
+    def __call__(self, work, *args, threshold=None, units=None):
+        """Run on ``args``; ``work`` (pairs, entries) picks and normalises.  ``units``:
+        optional function of the result giving a further work factor (e.g. CG
+        iterations + 1)."""
+        return self.run(self.choose(work, threshold), work, *args, units=units)
+
+    def run(self, k, work, *args, units=None):
+        """Run variant k (0 serial, 1 parallel) and update its cost."""
+        t0 = time.perf_counter()
+        res = self.variants[k](*args)
+        dt = time.perf_counter() - t0
+        w = max(work, 1) * (units(res) if units is not None else 1)
+        c = dt / w
+        old = self.cost[k]
+        self.cost[k] = c if old is None else 0.7 * old + 0.3 * c
+        return res
+
+
 def dual(fn):
-    """(serial, parallel) compilations of one kernel body (``prange`` is ``range`` in
-    the serial one)."""
-    return njit(fn), pnjit(fn)
+    """A :class:`Dual` of ``fn``."""
+    return Dual(fn)
 
 
 def pick(variants, work, threshold=None):
-    """The serial variant for ``work`` < threshold pairs or a single thread, else the
-    parallel one."""
+    """The variant a :class:`Dual` would run now (no timing), or for a plain
+    (serial, parallel) pair: serial below the threshold or on one thread."""
+    if isinstance(variants, Dual):
+        return variants[variants.choose(work, threshold)]
     thr = PARALLEL_MIN_WORK if threshold is None else threshold
     if work < thr or numba.get_num_threads() == 1:
         return variants[0]

@@ -27,7 +27,8 @@ import math
 import numpy as np
 
 from . import kernels
-from ._numba import dual, njit, pick, prange, PARALLEL_MIN_WORK
+from . import _numba
+from ._numba import dual, njit, prange
 from .capillary import Q_CUTOFF
 from .kinds import FLUID, SOLID
 
@@ -73,7 +74,7 @@ def pair_force_fast(r, h, s):
 
 
 def _chunks(nnz):
-    return 1 if nnz < PARALLEL_MIN_WORK else CHUNKS
+    return 1 if nnz < _numba.PARALLEL_MIN_WORK else CHUNKS
 
 
 def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu, eps2,
@@ -157,9 +158,8 @@ def _nonpressure(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu, e
     """Non-pressure accelerations (see module docstring) into ``out`` (N, d)."""
     nnz = indptr[nf]
     buf = np.empty((_chunks(nnz), x.shape[0], 3))
-    fn = pick(_NONPRESSURE, nnz // 2)
-    fn(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu, eps2, s_ll, s_ls, g,
-       out, buf)
+    _NONPRESSURE(nnz // 2, x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu,
+                 eps2, s_ll, s_ls, g, out, buf)
 
 
 def _pressure_acc_impl(x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o, gw, out,
@@ -241,5 +241,5 @@ def _pressure_acc(x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o, gw, 
     """Pressure accelerations (see module docstring) into ``out`` (N, d)."""
     nnz = indptr[nf]
     buf = np.empty((_chunks(nnz), x.shape[0], 3))
-    fn = pick(_PRESSURE_ACC, nnz // 2)
-    fn(x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o, gw, out, buf)
+    _PRESSURE_ACC(nnz // 2, x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o, gw,
+                  out, buf)

@@ -23,8 +23,9 @@ boxes down to 2 cut-offs wide are handled.  Rows are built only for particles wi
 ``need_row[i]`` (fluid and rigid-body particles; static walls need none); every
 particle can appear as a neighbour.  Within a row, neighbours come in cell-sorted order.
 
-Two compiled variants (serial and ``parallel=True``); below ``SERIAL_PAIRS`` expected
-pairs the serial one is used (waking threads costs more than it saves).
+Two compiled variants (serial and ``parallel=True``, :class:`isph._numba.Dual`): serial
+below ``SERIAL_PAIRS`` expected pairs, else whichever has been faster lately (the list
+is the same either way).
 :class:`NeighborSearch` keeps the output buffers between steps, so that a rebuild does
 not hold two lists at once.
 """
@@ -32,7 +33,7 @@ import math
 
 import numpy as np
 
-from ._numba import njit, pnjit, prange
+from ._numba import dual, njit, prange
 
 SUBDIV = 2              # cells per cut-off length (stencil of (2·SUBDIV+1)^d cells)
 SERIAL_PAIRS = 300_000  # below this many expected pairs, build serially
@@ -400,8 +401,8 @@ def _pass_impl(xs, order, scell, start, need, gl, cs, nc, lengths, m, cut2, nchu
                 counts[i] = cnt
 
 
-_pass_parallel = pnjit(_pass_impl)
-_pass_serial = njit(_pass_impl)
+_PASS = dual(_pass_impl)
+_pass_serial, _pass_parallel = _PASS[0], _PASS[1]
 
 
 
@@ -455,23 +456,23 @@ class NeighborSearch:
         counts[:] = 0
         gl, nc, cs = _grid(x, box.lo, self.lengths, self.cutoff, self.m)
         start, order, scell, xs = _sort(x, gl, nc, cs, self.lengths)
-        par = self.parallel
-        if par is None:
-            est = self.last_nnz
-            if est is None:
-                est = _estimate_pairs(start, n, box.dim, self.m)
-            par = est >= SERIAL_PAIRS
-        fn = _pass_parallel if par else _pass_serial
-        nchunk = _CHUNKS_PER_THREAD * _threads() if par else 1
+        est = self.last_nnz
+        if est is None:
+            est = _estimate_pairs(start, n, box.dim, self.m)
+        if self.parallel is None:
+            k = _PASS.choose(est, SERIAL_PAIRS)
+        else:
+            k = 1 if self.parallel else 0
+        nchunk = _CHUNKS_PER_THREAD * _threads() if k == 1 else 1  # integers: any chunking
         cut2 = self.cutoff * self.cutoff
-        fn(xs, order, scell, start, need, gl, cs, nc, self.lengths, self.m, cut2, nchunk,
-           counts, indptr, self._indices, False)
+        _PASS.run(k, est, xs, order, scell, start, need, gl, cs, nc, self.lengths, self.m,
+                  cut2, nchunk, counts, indptr, self._indices, False)
         nnz = _prefix(counts, indptr)
         if self._indices.shape[0] < nnz:
             self._indices = None  # free the old list before allocating the new
             self._indices = np.empty(int(nnz * 1.1) + 16, dtype=np.int32)
-        fn(xs, order, scell, start, need, gl, cs, nc, self.lengths, self.m, cut2, nchunk,
-           counts, indptr, self._indices, True)
+        _PASS.run(k, est, xs, order, scell, start, need, gl, cs, nc, self.lengths, self.m,
+                  cut2, nchunk, counts, indptr, self._indices, True)
         self.last_nnz = int(nnz)
         return indptr, self._indices[:nnz]
 

@@ -41,7 +41,7 @@ import math
 import numpy as np
 
 from . import kernels
-from ._numba import dual, njit, pick, prange
+from ._numba import dual, njit, prange
 
 MODES = {"nair_tomar": 0, "none": 1, "heuristic": 2}
 
@@ -369,8 +369,8 @@ def _chunks(nnz):
 def _pcg(diag, hptr, hidx, hcoef, nf, b, xv, tol, maxiter, project_mean):
     nnz = 2 * int(hptr[nf])
     qbuf = np.empty((_chunks(nnz), nf))
-    fn = pick(_PCG, nnz, SERIAL_NNZ)
-    return fn(diag, hptr, hidx, hcoef, nf, b, xv, tol, maxiter, project_mean, qbuf)
+    return _PCG(nnz, diag, hptr, hidx, hcoef, nf, b, xv, tol, maxiter, project_mean, qbuf,
+                threshold=SERIAL_NNZ, units=lambda res: abs(res[0]) + 1)
 
 
 class PPE:
@@ -404,7 +404,7 @@ class PPE:
         if self._hptr.shape[0] != nf + 1:
             self._hptr = np.zeros(nf + 1, dtype=np.int64)
         hptr = self._hptr
-        pick(_UPPER, nnz)(indptr, indices, nf, hptr)
+        _UPPER(nnz, indptr, indices, nf, hptr)
         nh = int(hptr[nf])
         # the upper-triangle buffers are kept between steps (every entry is rewritten),
         # so a step never holds two of them
@@ -419,8 +419,8 @@ class PPE:
         self.deficiency = np.zeros(nf)
         self.flagged = np.zeros(nf, dtype=np.bool_)
         buf = np.empty((_chunks(nnz), nf, 5))
-        pick(_ASSEMBLE, nnz // 2)(
-            x, vel, kind, nf, indptr, indices, lengths, self.h, self.V, self.rho,
+        _ASSEMBLE(
+            nnz // 2, x, vel, kind, nf, indptr, indices, lengths, self.h, self.V, self.rho,
             self.eps ** 2, self.kappa, MODES[self.mode], gw, self.p_o, dt_half,
             self.ksum_full, self.threshold, self.clip, hptr, self.hidx, self.hcoef,
             self.diag, self.rhs, self.deficiency, self.flagged, buf)

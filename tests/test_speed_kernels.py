@@ -254,3 +254,35 @@ def test_every_compiled_variant_uses_the_project_flags():
     assert forces._NONPRESSURE[1].targetoptions.get("parallel") is True
     assert forces._NONPRESSURE[0].targetoptions.get("parallel") in (None, False)
     assert math.isfinite(forces.cos_half_pi(3.99))
+
+
+def test_serial_and_parallel_steps_are_bitwise_equal(monkeypatch):
+    """The adaptive serial/parallel choice (isph._numba.Dual) must not change results:
+    whole steps with every kernel forced serial, then forced parallel (2 threads), with
+    the chunked sums active (thresholds 0), give the same bits."""
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("needs NUMBA_NUM_THREADS ≥ 2")
+    from isph import _numba, config
+    from isph.integrator import Simulation
+    from isph.run import build
+    monkeypatch.setattr(_numba, "PARALLEL_MIN_WORK", 0)
+    monkeypatch.setattr(pressure, "SERIAL_NNZ", 0)
+    monkeypatch.setattr(neighbors, "SERIAL_PAIRS", 0)
+    cfg = config.resolve({"scene": "oscillating_drop"}, {
+        "numerics.dx": 0.1, "numerics.h_ratio": 3.0, "numerics.t_end": 1.0,
+        "output.every": 1.0, "output.progress": False})
+    states = []
+    old = numba.get_num_threads()
+    try:
+        numba.set_num_threads(2)
+        for force in ("serial", "parallel"):
+            monkeypatch.setattr(_numba, "FORCE", force)
+            der, setup = build(cfg)
+            sim = Simulation(cfg, der, setup)
+            for _ in range(3):
+                sim.step(sim.time_step())
+            states.append((sim.state.x.copy(), sim.state.v.copy(), sim.state.p.copy()))
+    finally:
+        numba.set_num_threads(old)
+    for a, b in zip(*states):
+        assert np.array_equal(a, b)
