@@ -1,12 +1,28 @@
-"""Benchmark: particle-steps per second by phase, against a bare pair-loop ceiling.
+"""Core benchmark: seconds per step by phase, against a bare pair-loop ceiling.
 
-``python -m isph.bench [--quick] [--out results/bench/core.csv]`` runs, for 2D
-(h/Δx = 3.75) and 3D (h/Δx = 3), a free drop with surface tension at several N, each
-size in its own subprocess (so peak RSS is per size), and writes one CSV row per size:
-N, neighbours per particle, seconds per step by phase, PPE iterations per step,
-particle-steps/s, the time of one bare numba pair loop over the same CSR neighbour list
-(one SPH divergence evaluation, the "ceiling") and each phase as a multiple of it,
-peak RSS and memory per particle.  Not a test: numbers depend on the machine; compare
+    python -m isph.bench [--quick] [--out-dir results/bench] [--parts core,scaling,threads]
+
+Parts (each size runs in its own subprocess, so its memory high-water mark is its own):
+
+``core``     the issue's two cases: the 2D oscillating drop at A/Δx = 80, h/Δx = 3.75
+             and a 3D oscillating drop at h/Δx = 3 with ~5×10⁴ particles.
+``scaling``  N = 10³ … 10⁶ (2D) and 10³ … 10⁵ (3D) of the same drops; log–log slope of
+             the time per step (and per phase) against N.
+``threads``  1 → 2 numba threads, *interleaved step by step in one process* (the kernels'
+             results do not depend on the thread count, so the run is the same run), so
+             that a busy machine slows both alike.
+
+Per step the phases come from ``Simulation.timings``; right after each step a bare pair
+loop (∇·u over the same CSR list, Wendland C2, serial or parallel by the same rule as
+the kernels) is timed three times: the *ceiling*.  ``*_over_ceiling`` is the fastest
+step's phase over the fastest ceiling (noise on a shared machine only adds time), and
+``*_over_ceiling_med`` the median over steps of phase / adjacent ceiling.  Memory: the
+kernels are compiled (serial and parallel variants) on a tiny drop first, then the
+process's RSS high-water mark is reset; bytes per particle = (high-water mark during
+scene build and steps − RSS before) / N.
+
+Files (results/bench/ by default): ``core.csv``, ``scaling.csv``, ``scaling_fit.csv``,
+``threads.csv`` and ``bench.png``.  Not a test: numbers depend on the machine; compare
 ratios measured in one run.
 """
 from __future__ import annotations
@@ -24,11 +40,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ._numba import pnjit, prange
+from . import _numba
+from ._numba import dual, prange
+
+PHASES = ("neighbours", "forces", "ppe_assemble", "ppe_solve", "integrate")
 
 
-@pnjit
-def bare_divergence(x, v, indptr, indices, h, V, out):
+def _bare_divergence_impl(x, v, indptr, indices, h, V, out):
     """The ceiling: one pass computing ∇·u over the CSR list (Wendland C2, 3 loads/pair)."""
     n, d = x.shape
     for i in prange(n):
@@ -48,116 +66,338 @@ def bare_divergence(x, v, indptr, indices, h, V, out):
         out[i] = -V * s
 
 
-def _rss_mb():
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+_BARE = dual(_bare_divergence_impl)
+bare_divergence = _BARE[1]  # kept for callers of the old name
 
 
-def one(dim, n_target, h_ratio, steps, threads):
-    """Run one size in this process; returns a dict (printed as JSON by the child)."""
+def ceiling(sim, out=None):
+    """Seconds of one bare pair loop over the fluid rows of ``sim``'s current list."""
+    nf = sim.nf
+    st = sim.state
+    ip = sim.indptr[: nf + 1]
+    if out is None:
+        out = np.empty(nf)
+    t0 = time.perf_counter()
+    _BARE(int(ip[nf]), st.x, st.v, ip, sim.indices, sim.der.h, sim.der.V, out)
+    return time.perf_counter() - t0
+
+
+# --------------------------------------------------------------------------- memory
+def _rss_bytes():
+    with open("/proc/self/statm") as fh:
+        return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+
+
+def _reset_hwm():
+    try:
+        with open("/proc/self/clear_refs", "w") as fh:
+            fh.write("5")
+        return True
+    except OSError:
+        return False
+
+
+def _hwm_bytes():
+    try:
+        with open("/proc/self/status") as fh:
+            for ln in fh:
+                if ln.startswith("VmHWM:"):
+                    return int(ln.split()[1]) * 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+
+
+# ---------------------------------------------------------------------------- cases
+CASES = {
+    # the issue's 2D case: oscillating drop, A/Δx = 80, h/Δx = 3.75
+    "drop2d": dict(scene="oscillating_drop", dim=2, h_ratio=3.75),
+    # 3D oscillating drop (prolate spheroid A = 2, B = 1.6), h/Δx = 3
+    "drop3d": dict(scene="oscillating_drop", dim=3, h_ratio=3.0),
+}
+
+
+def _dx_for(case, n_target):
+    """Δx giving about n_target particles in the drop (A = 2, B = 1.6)."""
+    a, b = 1.0, 0.8
+    vol = math.pi * a * b if case["dim"] == 2 else 4.0 / 3.0 * math.pi * a * b * b
+    return (vol / n_target) ** (1.0 / case["dim"])
+
+
+def _sim(case, dx, t_end=1.0):
     from . import config
-    from ._numba import set_threads
     from .integrator import Simulation
     from .run import build
-    set_threads(threads)
-    base_rss = _rss_mb()
-    R = 1.0
-    # Δx from the target particle count of a disc / ball of radius R
-    vol = math.pi * R * R if dim == 2 else 4.0 / 3.0 * math.pi * R ** 3
-    dx = (vol / n_target) ** (1.0 / dim)
-    raw = {"scene": "static_drop" if _has_scene("static_drop") else "elliptical_drop"}
-    over = {"dim": dim, "numerics.dx": dx, "numerics.h_ratio": h_ratio,
-            "numerics.t_end": 1.0, "output.every": 1.0, "output.progress": False}
-    if raw["scene"] == "static_drop":
-        over.update({"fluid.rho": 1.0, "fluid.mu": 0.01, "fluid.sigma": 1.0})
-    else:
-        over.update({"initial.strain_rate": 1.0})
-    cfg = config.resolve(raw, over)
+    over = {"dim": case["dim"], "numerics.dx": dx, "numerics.h_ratio": case["h_ratio"],
+            "numerics.t_end": t_end, "output.every": t_end, "output.progress": False}
+    cfg = config.resolve({"scene": case["scene"]}, over)
     der, setup = build(cfg)
-    sim = Simulation(cfg, der, setup)
-    dt = sim.time_step()
-    sim.step(dt)  # warm-up (compilation)
-    for k in sim.timings.seconds:
-        sim.timings.seconds[k] = 0.0
-    it = []
+    return Simulation(cfg, der, setup)
+
+
+def _warm_compile(case):
+    """Compile every kernel variant (serial and parallel) on a tiny drop."""
+    from . import pressure
+    sim = _sim(case, _dx_for(case, 600))
+    saved = (_numba.PARALLEL_MIN_WORK, pressure.SERIAL_NNZ)
+    try:
+        for thr in (0, 10 ** 12):
+            _numba.PARALLEL_MIN_WORK = thr
+            pressure.SERIAL_NNZ = thr
+            sim.nsearch.parallel = thr == 0
+            sim.step(sim.time_step())
+            ceiling(sim)
+    finally:
+        _numba.PARALLEL_MIN_WORK, pressure.SERIAL_NNZ = saved
+
+
+def _step_record(sim):
+    before = dict(sim.timings.seconds)
     t0 = time.perf_counter()
-    for _ in range(steps):
-        sim.step(sim.time_step())
-        it.append(sim.ppe.last_iterations)
+    sim.step(sim.time_step())
     wall = time.perf_counter() - t0
-    n = len(sim.state.x)
-    nf = sim.nf
-    out = np.empty(nf)
-    x, v = sim.state.x[:nf].copy(), sim.state.v[:nf].copy()
-    ip = sim.indptr[: nf + 1].copy()
-    ind = sim.indices[: ip[-1]].copy()
-    bare_divergence(x, v, ip, ind, der.h, der.V, out)
-    reps = 5
-    t1 = time.perf_counter()
-    for _ in range(reps):
-        bare_divergence(x, v, ip, ind, der.h, der.V, out)
-    ceiling = (time.perf_counter() - t1) / reps
-    row = {"dim": dim, "h_ratio": h_ratio, "threads": threads, "N": n, "n_fluid": nf,
-           "neighbours": float(ip[-1] / nf), "steps": steps, "wall_per_step": wall / steps,
-           "particle_steps_per_s": n * steps / wall, "ppe_iterations": float(np.mean(it)),
-           "ceiling_s": ceiling, "step_over_ceiling": wall / steps / ceiling,
-           "peak_rss_mb": _rss_mb(), "base_rss_mb": base_rss}
-    row["bytes_per_particle"] = (row["peak_rss_mb"] - base_rss) * 1024 * 1024 / n
-    for k, s in sim.timings.seconds.items():
-        row[f"{k}_s"] = s / steps
-        row[f"{k}_over_ceiling"] = s / steps / ceiling
+    rec = {k: sim.timings.seconds[k] - before[k] for k in PHASES}
+    rec["step"] = wall
+    rec["ceiling"] = min(ceiling(sim) for _ in range(3))
+    rec["it"] = sim.ppe.last_iterations
+    return rec
+
+
+def _summary(recs):
+    """Median seconds; ``*_over_ceiling``: min(phase)/min(ceiling) over the steps (the
+    least-disturbed estimate of each on a shared machine); ``*_over_ceiling_med``: the
+    median over steps of phase / adjacent ceiling."""
+    row = {}
+    cmin = min(r["ceiling"] for r in recs)
+    for k in PHASES + ("step",):
+        row[f"{k}_s"] = float(np.median([r[k] for r in recs]))
+        row[f"{k}_min_s"] = float(min(r[k] for r in recs))
+        row[f"{k}_over_ceiling"] = float(min(r[k] for r in recs) / cmin)
+        row[f"{k}_over_ceiling_med"] = float(np.median([r[k] / r["ceiling"] for r in recs]))
+    row["ceiling_s"] = float(np.median([r["ceiling"] for r in recs]))
+    row["ceiling_min_s"] = float(cmin)
+    row["ppe_iterations"] = float(np.mean([r["it"] for r in recs]))
     return row
 
 
-def _has_scene(name):
-    from .scenes import SCENES
-    return name in SCENES
+def one(case_name, n_target, steps, threads, mode="plain"):
+    """One size in this process; returns a dict (printed as JSON by the child)."""
+    from ._numba import set_threads
+    case = CASES[case_name]
+    nt = set_threads(threads)
+    _warm_compile(case)
+    base = _rss_bytes()
+    hwm_ok = _reset_hwm()
+    t_setup = time.perf_counter()
+    sim = _sim(case, _dx_for(case, n_target))
+    t_setup = time.perf_counter() - t_setup
+    for _ in range(2):  # neighbour buffers sized, serial/parallel costs learnt
+        sim.step(sim.time_step())
+    n, nf = len(sim.state.x), sim.nf
+    row = {"case": case_name, "dim": case["dim"], "h_ratio": case["h_ratio"], "N": n,
+           "n_fluid": nf, "neighbours": float(sim.indptr[nf] / nf), "steps": steps,
+           "load_avg": os.getloadavg()[0], "setup_s": t_setup}
+    if mode == "threads":
+        _numba.FORCE = "parallel"  # measure the parallel variants themselves
+        recs = {1: [], nt: []}
+        for s in range(steps):
+            for k in ((1, nt) if s % 2 == 0 else (nt, 1)):
+                set_threads(k)
+                recs[k].append(_step_record(sim))
+        s1, s2 = _summary(recs[1]), _summary(recs[nt])
+        row["threads"] = nt
+        for k in PHASES + ("step", "ceiling"):  # fastest step of each thread count
+            a1, a2 = s1[f"{k}_min_s"], s2[f"{k}_min_s"]
+            row[f"{k}_s_1"] = a1
+            row[f"{k}_s_{nt}"] = a2
+            row[f"{k}_speedup"] = a1 / a2 if a2 > 0 else float("nan")
+            row[f"{k}_speedup_med"] = (s1[f"{k}_s" if k != "ceiling" else "ceiling_s"]
+                                       / s2[f"{k}_s" if k != "ceiling" else "ceiling_s"])
+    else:
+        recs = [_step_record(sim) for _ in range(steps)]
+        row["threads"] = nt
+        row.update(_summary(recs))
+        row["particle_steps_per_s"] = n / row["step_s"]
+    peak = _hwm_bytes()
+    row["mem_reset"] = hwm_ok
+    row["peak_rss_mb"] = peak / 2 ** 20
+    row["bytes_per_particle"] = (peak - base) / n
+    row["list_bytes_per_particle"] = (sim.nsearch._indices.nbytes + sim.ppe._hcoef.nbytes
+                                      + sim.ppe._hidx.nbytes) / n
+    return row
 
 
-def main(argv=None):
-    p = argparse.ArgumentParser(prog="python -m isph.bench", description=__doc__)
-    p.add_argument("--out", default="results/bench/core.csv")
-    p.add_argument("--quick", action="store_true", help="small sizes only")
-    p.add_argument("--threads", type=int, default=os.cpu_count())
-    p.add_argument("--steps", type=int, default=5)
-    p.add_argument("--child", nargs=3, metavar=("DIM", "N", "HR"), help=argparse.SUPPRESS)
-    a = p.parse_args(argv)
-    if a.child:
-        dim, n, hr = int(a.child[0]), int(a.child[1]), float(a.child[2])
-        print("ROW " + json.dumps(one(dim, n, hr, a.steps, a.threads)))
-        return 0
-    sizes = {2: [1000, 10000, 100000], 3: [1000, 10000, 50000]}
-    if a.quick:
-        sizes = {2: [1000, 4000], 3: [1000, 4000]}
-    hrs = {2: 3.75, 3: 3.0}
-    rows = []
-    for dim in (2, 3):
-        for n in sizes[dim]:
-            cmd = [sys.executable, "-m", "isph.bench", "--child", str(dim), str(n), str(hrs[dim]),
-                   "--steps", str(a.steps), "--threads", str(a.threads)]
-            r = subprocess.run(cmd, capture_output=True, text=True)
-            line = [ln for ln in r.stdout.splitlines() if ln.startswith("ROW ")]
-            if r.returncode != 0 or not line:
-                print(r.stderr, file=sys.stderr)
-                raise SystemExit(f"benchmark child failed: {' '.join(cmd)}")
-            row = json.loads(line[0][4:])
-            rows.append(row)
-            print(f"{dim}D N={row['N']:>7d} nb={row['neighbours']:6.1f} "
-                  f"step={row['wall_per_step']:.4f}s ({row['step_over_ceiling']:.1f}× ceiling) "
-                  f"{row['particle_steps_per_s']:.3g} p-steps/s  ppe_it={row['ppe_iterations']:.0f} "
-                  f"mem={row['bytes_per_particle'] / 1024:.2f} KB/p", flush=True)
-    out = Path(a.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    keys = list(rows[0].keys())
-    with open(out, "w", newline="") as fh:
+# -------------------------------------------------------------------------- driver
+PLANS = {
+    "core": {"drop2d": [4000], "drop3d": [50_000]},  # A/Δx = 80 ↔ N ≈ 4,020 in 2D
+    "scaling": {"drop2d": [1000, 10_000, 100_000, 1_000_000],
+                "drop3d": [1000, 10_000, 50_000, 100_000]},
+    "threads": {"drop2d": [20_000], "drop3d": [10_000]},
+}
+QUICK = {
+    "core": {"drop2d": [4000], "drop3d": [4000]},
+    "scaling": {"drop2d": [1000, 4000, 16_000], "drop3d": [1000, 4000]},
+    "threads": {"drop2d": [16_000]},
+}
+
+
+def _child(case, n, steps, threads, mode):
+    cmd = [sys.executable, "-m", "isph.bench", "--child", case, str(n), mode,
+           "--steps", str(steps), "--threads", str(threads)]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    line = [ln for ln in r.stdout.splitlines() if ln.startswith("ROW ")]
+    if r.returncode != 0 or not line:
+        sys.stderr.write(r.stderr)
+        raise SystemExit(f"benchmark child failed: {' '.join(cmd)}")
+    return json.loads(line[0][4:])
+
+
+def _write(path, rows):
+    keys = []
+    for r in rows:
+        keys += [k for k in r if k not in keys]
+    with open(path, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=keys)
         w.writeheader()
         w.writerows(rows)
-    for dim in (2, 3):
-        rr = [r for r in rows if r["dim"] == dim]
-        if len(rr) > 1:
-            slope = np.polyfit(np.log([r["N"] for r in rr]), np.log([r["wall_per_step"] for r in rr]), 1)[0]
-            print(f"{dim}D log-log slope of time per step vs N: {slope:.3f}")
-    print(f"wrote {out}")
+
+
+def fit_slopes(rows):
+    """Log–log slope of seconds per step (and per phase) against N, per case."""
+    out = []
+    for case in sorted({r["case"] for r in rows}):
+        rr = sorted((r for r in rows if r["case"] == case), key=lambda r: r["N"])
+        if len(rr) < 2:
+            continue
+        lnN = np.log([r["N"] for r in rr])
+        fit = {"case": case, "N_min": rr[0]["N"], "N_max": rr[-1]["N"]}
+        for k in ("step", "ceiling") + PHASES:
+            y = [r[f"{k}_s"] for r in rr]
+            fit[f"{k}_slope"] = float(np.polyfit(lnN, np.log(np.maximum(y, 1e-9)), 1)[0])
+        fit["kb_per_particle_at_N_max"] = rr[-1]["bytes_per_particle"] / 1024
+        out.append(fit)
+    return out
+
+
+def figure(path, core, scaling, fits):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
+    for case, mk in (("drop2d", "o"), ("drop3d", "s")):
+        rr = sorted((r for r in scaling if r["case"] == case), key=lambda r: r["N"])
+        if not rr:
+            continue
+        N = [r["N"] for r in rr]
+        sl = next((f["step_slope"] for f in fits if f["case"] == case), float("nan"))
+        ax[0].loglog(N, [r["step_s"] for r in rr], mk + "-", label=f"{case} step (slope {sl:.2f})")
+        ax[0].loglog(N, [r["ceiling_s"] for r in rr], mk + ":", color="gray",
+                     label=f"{case} bare pair loop")
+    ax[0].set_xlabel("particles N")
+    ax[0].set_ylabel("seconds per step")
+    ax[0].legend(fontsize=8)
+    ax[0].set_title("scaling")
+    labels = [f"{r['case']}\nN={r['N']}" for r in core]
+    bottom = np.zeros(len(core))
+    for k in PHASES:
+        vals = np.array([r[f"{k}_over_ceiling"] for r in core])
+        ax[1].bar(labels, vals, bottom=bottom, label=k)
+        bottom += vals
+    ax[1].axhline(4.0, color="k", ls="--", lw=0.8, label="target 4×")
+    ax[1].set_ylabel("step time / bare pair loop")
+    ax[1].set_title("phases (median over steps)")
+    ax[1].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+WORKFLOW_DEFAULTS = {  # the `bench:` config section of workflow/rules/bench.smk
+    "threads": 2,
+    "compare_threads": 1,
+    "steps": 5,
+    "max_n": None,
+    "baseline_rev": "78f9793",
+    "pysph_python": None,
+    "pysph_schemes": ["iisph"],
+    "pysph_nx": [20, 30, 40],
+    "isph_dx": [0.1, 0.07, 0.05, 0.035, 0.025],
+    "isph_h_ratio": [1.3, 3.0],
+    "runtime": 120,
+    "mem_mb": 16000,
+}
+
+
+def workflow_config(given):
+    """The `bench:` section merged over WORKFLOW_DEFAULTS; unknown keys raise."""
+    given = given or {}
+    if not isinstance(given, dict):
+        raise ValueError("config 'bench' must be a mapping")
+    unknown = sorted(set(given) - set(WORKFLOW_DEFAULTS))
+    if unknown:
+        raise ValueError(f"unknown bench config key(s): {', '.join(unknown)}")
+    out = dict(WORKFLOW_DEFAULTS, **given)
+    for k in ("threads", "compare_threads", "steps"):
+        if not (isinstance(out[k], int) and out[k] >= 1):
+            raise ValueError(f"bench.{k} must be an integer >= 1")
+    return out
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="python -m isph.bench", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--out-dir", default="results/bench")
+    p.add_argument("--quick", action="store_true", help="small sizes only")
+    p.add_argument("--parts", default="core,scaling,threads")
+    p.add_argument("--threads", type=int, default=os.cpu_count())
+    p.add_argument("--steps", type=int, default=5)
+    p.add_argument("--max-n", type=int, default=None, help="skip sizes above this N")
+    p.add_argument("--child", nargs=3, metavar=("CASE", "N", "MODE"), help=argparse.SUPPRESS)
+    a = p.parse_args(argv)
+    if a.child:
+        print("ROW " + json.dumps(one(a.child[0], int(a.child[1]), a.steps, a.threads,
+                                      a.child[2])))
+        return 0
+    plans = QUICK if a.quick else PLANS
+    out = Path(a.out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    results = {}
+    for part in a.parts.split(","):
+        rows = []
+        for case, sizes in plans[part].items():
+            for n in sizes:
+                if a.max_n and n > a.max_n:
+                    continue
+                steps = a.steps if n < 500_000 else max(2, a.steps // 2)
+                row = _child(case, n, steps, a.threads, "threads" if part == "threads" else "plain")
+                rows.append(row)
+                _write(out / f"{part}.csv", rows)  # after every size: a killed run keeps its rows
+                if part == "threads":
+                    print(f"[threads] {case} N={row['N']:>8d}  1→{row['threads']} threads: step "
+                          f"{row['step_speedup']:.2f}×  ceiling {row['ceiling_speedup']:.2f}×  "
+                          f"(load {row['load_avg']:.1f})", flush=True)
+                else:
+                    print(f"[{part}] {case} N={row['N']:>8d} nb={row['neighbours']:5.0f} "
+                          f"step={row['step_s']:.4g}s = {row['step_over_ceiling']:.2f}× ceiling "
+                          f"(nb {row['neighbours_over_ceiling']:.2f} forces "
+                          f"{row['forces_over_ceiling']:.2f} asm {row['ppe_assemble_over_ceiling']:.2f}"
+                          f" solve {row['ppe_solve_over_ceiling']:.2f}, it {row['ppe_iterations']:.0f})"
+                          f"  {row['particle_steps_per_s']:.3g} p-steps/s  "
+                          f"{row['bytes_per_particle'] / 1024:.2f} KB/p  (load {row['load_avg']:.1f})",
+                          flush=True)
+        results[part] = rows
+        _write(out / f"{part}.csv", rows)
+    if "scaling" in results:
+        fits = fit_slopes(results["scaling"])
+        _write(out / "scaling_fit.csv", fits)
+        for f in fits:
+            print(f"[scaling] {f['case']}: slope {f['step_slope']:.3f} (ceiling "
+                  f"{f['ceiling_slope']:.3f}, solve {f['ppe_solve_slope']:.3f}) for N "
+                  f"{f['N_min']}…{f['N_max']}")
+    if "core" in results or "scaling" in results:
+        fits = fit_slopes(results.get("scaling", []))
+        figure(out / "bench.png", results.get("core", []), results.get("scaling", []), fits)
+    print(f"wrote {out}/")
     return 0
 
 

@@ -1,0 +1,146 @@
+# Core benchmark (issues 2 and 7): seconds per step by phase against a bare pair-loop
+# ceiling, scaling in N, memory per particle, 1 -> 2 thread speed-up, the speed-up over
+# the engine before the kernel rewrite, and (optional) a side-by-side with PySPH.
+# Self-contained: its config defaults, rules and scripts are here and in isph/bench.py,
+# benchmarks/baseline_compare.py, benchmarks/pysph_compare.py.
+#
+#   snakemake --cores 2 bench          core cases + scaling (2D to 1e6, 3D to 1e5) +
+#                                      threads + baseline: about an hour on 2 cores
+#   snakemake --cores 2 bench_quick    small sizes, a few minutes
+#   snakemake --cores 2 bench_pysph    elliptical drop vs PySPH (needs bench.pysph_python)
+#
+# Outputs:
+#   results/bench/{core,scaling,scaling_fit,threads}.csv, results/bench/bench.png
+#   results/bench/baseline.csv          old vs new engine, interleaved in one process
+#   results/bench/pysph.csv, pysph.png  semi-axis error vs wall time, particle-steps/s
+#   (bench_quick: the same under results/bench/quick/)
+#
+# Config: an optional `bench:` section of config/config.yaml.  Every key is optional;
+# defaults are WORKFLOW_DEFAULTS in isph/bench.py, unknown keys are rejected.
+#   bench:
+#     threads: 2              # numba threads (and the jobs' cores)
+#     compare_threads: 1      # threads of each code in bench_pysph (OpenMP / numba)
+#     steps: 5                # timed steps per size (after two warm-up steps)
+#     max_n: null             # skip sizes above this particle count (memory / time)
+#     baseline_rev: 78f9793   # engine revision for baseline.csv (before the rewrite)
+#     pysph_python: null      # python of a venv with PySPH (outside the repo), e.g.
+#                             # /tmp/pysph_venv/bin/python; bench_pysph needs it
+#     pysph_schemes: [iisph]  # PySPH 1.0b2's elliptical_drop has wcsph and iisph only
+#     pysph_nx: [20, 30, 40]  # PySPH --nx (Δx = 1/nx)
+#     isph_dx: [0.1, 0.07, 0.05, 0.035, 0.025]   # isph Δx for the same drop (R = 1)
+#     isph_h_ratio: [1.3, 3.0]
+#     runtime: 120            # minutes per job (Slurm -t)
+#     mem_mb: 16000           # Slurm --mem (the 1e6-particle 2D size needs ~3 GB)
+import sys as _bench_sys
+from pathlib import Path as _BenchPath
+
+BENCH_REPO = str(_BenchPath(str(workflow.current_basedir)).parents[1])
+if BENCH_REPO not in _bench_sys.path:
+    _bench_sys.path.insert(0, BENCH_REPO)
+from isph.bench import workflow_config as _bench_workflow_config  # noqa: E402
+
+BENCH = _bench_workflow_config(config.get("bench"))
+BENCH_PY = _bench_sys.executable
+BENCH_FILES = ["core.csv", "scaling.csv", "scaling_fit.csv", "threads.csv", "bench.png"]
+
+
+rule bench:
+    input:
+        expand("results/bench/{f}", f=BENCH_FILES),
+        "results/bench/baseline.csv",
+
+
+rule bench_quick:
+    input:
+        expand("results/bench/quick/{f}", f=BENCH_FILES),
+
+
+rule bench_paper:
+    input:
+        rules.bench.input,
+
+
+rule bench_core:
+    output:
+        expand("results/bench/{f}", f=BENCH_FILES),
+    log:
+        "results/logs/bench/core.log",
+    params:
+        py=BENCH_PY,
+        steps=BENCH["steps"],
+        max_n=f"--max-n {BENCH['max_n']}" if BENCH["max_n"] else "",
+    threads: BENCH["threads"]
+    resources:
+        mem_mb=BENCH["mem_mb"],
+        runtime=BENCH["runtime"],
+    conda:
+        "../envs/isph.yaml"
+    shell:
+        "{params.py} -m isph.bench --out-dir results/bench --threads {threads} "
+        "--steps {params.steps} {params.max_n} > {log} 2>&1"
+
+
+rule bench_core_quick:
+    output:
+        expand("results/bench/quick/{f}", f=BENCH_FILES),
+    log:
+        "results/logs/bench/quick.log",
+    params:
+        py=BENCH_PY,
+    threads: BENCH["threads"]
+    resources:
+        mem_mb=4000,
+        runtime=30,
+    conda:
+        "../envs/isph.yaml"
+    shell:
+        "{params.py} -m isph.bench --quick --out-dir results/bench/quick --threads {threads} "
+        "--steps 3 > {log} 2>&1"
+
+
+rule bench_baseline:
+    output:
+        "results/bench/baseline.csv",
+    log:
+        "results/logs/bench/baseline.log",
+    params:
+        py=BENCH_PY,
+        repo=BENCH_REPO,
+        rev=BENCH["baseline_rev"],
+        steps=BENCH["steps"],
+    threads: BENCH["threads"]
+    resources:
+        mem_mb=BENCH["mem_mb"],
+        runtime=BENCH["runtime"],
+    conda:
+        "../envs/isph.yaml"
+    shell:
+        "{params.py} {params.repo}/benchmarks/baseline_compare.py --rev {params.rev} --steps {params.steps} "
+        "--threads {threads} --out {output} > {log} 2>&1"
+
+
+rule bench_pysph:
+    output:
+        csv="results/bench/pysph.csv",
+        png="results/bench/pysph.png",
+    log:
+        "results/logs/bench/pysph.log",
+    params:
+        py=BENCH_PY,
+        repo=BENCH_REPO,
+        pysph=BENCH["pysph_python"] or "",
+        schemes=",".join(BENCH["pysph_schemes"]),
+        nx=",".join(str(v) for v in BENCH["pysph_nx"]),
+        dx=",".join(str(v) for v in BENCH["isph_dx"]),
+        hr=",".join(str(v) for v in BENCH["isph_h_ratio"]),
+    threads: BENCH["compare_threads"]
+    resources:
+        mem_mb=4000,
+        runtime=BENCH["runtime"],
+    conda:
+        "../envs/isph.yaml"
+    shell:
+        "{params.py} {params.repo}/benchmarks/pysph_compare.py --pysph-python '{params.pysph}' "
+        "--schemes {params.schemes} --nx {params.nx} --isph-dx {params.dx} "
+        "--isph-h-ratio {params.hr} --threads {threads} --out {output.csv} "
+        "--figure {output.png} > {log} 2>&1"
