@@ -38,6 +38,7 @@ from ._numba import dual, njit, prange
 SUBDIV = 2              # cells per cut-off length (stencil of (2·SUBDIV+1)^d cells)
 SERIAL_PAIRS = 300_000  # below this many expected pairs, build serially
 _CHUNKS_PER_THREAD = 4  # work chunks per thread (load balance)
+_SLACK = 1.03          # list capacity over the current pair count (regrown when exceeded)
 
 
 class Box:
@@ -322,15 +323,39 @@ def _row_fill(s, xs, d, cut2, segi, segf, nseg, order, out, pos, mask, buf):
         for q in range(b - a):
             buf[w] = a + q
             w += mask[q]
-    for q in range(w):
-        out[pos + q] = order[buf[q]]
     return w
 
 
 @njit
-def _row_slow(s, xs, d, cut2, segi, segf, nseg, mi, lengths, order, out, pos, write):
-    """Count or store the neighbours of sorted slot s when an axis needs the per-pair
-    minimum image (periodic axis shorter than the stencil)."""
+def _emit(buf, w, order, i, nsplit, out, pos):
+    """Write the w neighbours (sorted slots in buf) of particle i to out[pos:], in three
+    groups, each in cell order: j < i, then i < j < nsplit, then j ≥ nsplit (j > i).
+    Returns the group starts (relative to pos)."""
+    c = 0
+    for q in range(w):
+        j = order[buf[q]]
+        if j < i:
+            out[pos + c] = j
+            c += 1
+    s1 = c
+    for q in range(w):
+        j = order[buf[q]]
+        if i < j < nsplit:
+            out[pos + c] = j
+            c += 1
+    s2 = c
+    for q in range(w):
+        j = order[buf[q]]
+        if j > i and j >= nsplit:
+            out[pos + c] = j
+            c += 1
+    return s1, s2
+
+
+@njit
+def _row_slow(s, xs, d, cut2, segi, segf, nseg, mi, lengths, buf, write):
+    """Count, or store in buf (sorted slots), the neighbours of sorted slot s when an axis
+    needs the per-pair minimum image (periodic axis shorter than the stencil)."""
     cnt = 0
     for g in range(nseg):
         for t in range(segi[g, 0], segi[g, 1]):
@@ -346,13 +371,13 @@ def _row_slow(s, xs, d, cut2, segi, segf, nseg, mi, lengths, order, out, pos, wr
                 r2 += dx * dx
             if r2 < cut2:
                 if write:
-                    out[pos + cnt] = order[t]
+                    buf[cnt] = t
                 cnt += 1
     return cnt
 
 
 def _pass_impl(xs, order, scell, start, need, gl, cs, nc, lengths, m, cut2, nchunk, counts,
-               indptr, out, write):
+               indptr, out, write, nsplit, split):
     d, n = xs.shape
     w = 2 * m + 1
     nmax = 2 * w ** (d - 1)
@@ -379,10 +404,7 @@ def _pass_impl(xs, order, scell, start, need, gl, cs, nc, lengths, m, cut2, nchu
                 slow = st[4][0] or st[4][1] or st[4][2]
                 cur = c
             nseg = _runs(s, xs, ci, gl, cs, nc, d, cut2, start, st, dm2, segi, segf)
-            if slow:
-                cnt = _row_slow(s, xs, d, cut2, segi, segf, nseg, st[4], lengths, order, out,
-                                indptr[i], write)
-            elif write:
+            if write:
                 cand = 0
                 longest = 0
                 for g in range(nseg):
@@ -393,12 +415,17 @@ def _pass_impl(xs, order, scell, start, need, gl, cs, nc, lengths, m, cut2, nchu
                     mask = np.empty(2 * longest, dtype=np.uint8)
                 if cand + 1 > buf.shape[0]:
                     buf = np.empty(2 * cand + 1, dtype=np.int64)
-                cnt = _row_fill(s, xs, d, cut2, segi, segf, nseg, order, out, indptr[i], mask,
-                                buf)
+                if slow:
+                    cnt = _row_slow(s, xs, d, cut2, segi, segf, nseg, st[4], lengths, buf, True)
+                else:
+                    cnt = _row_fill(s, xs, d, cut2, segi, segf, nseg, order, out, indptr[i],
+                                    mask, buf)
+                split[i, 0], split[i, 1] = _emit(buf, cnt, order, i, nsplit, out, indptr[i])
+            elif slow:
+                counts[i] = _row_slow(s, xs, d, cut2, segi, segf, nseg, st[4], lengths, buf,
+                                      False)
             else:
-                cnt = _row_count(s, xs, d, cut2, segi, segf, nseg)
-            if not write:
-                counts[i] = cnt
+                counts[i] = _row_count(s, xs, d, cut2, segi, segf, nseg)
 
 
 _PASS = dual(_pass_impl)
@@ -420,10 +447,15 @@ class NeighborSearch:
 
     ``build(x, need_row)`` returns (indptr int64 (N+1,), indices int32 (nnz,)); both are
     views of buffers that the next ``build`` overwrites.  ``subdiv``: cells per cut-off
-    (stencil (2·subdiv+1)^d).  ``parallel``: None (by size), True or False.
+    (stencil (2·subdiv+1)^d).  ``parallel``: None (adaptive), True or False.
+    Each row is partitioned: neighbours j < i, then i < j < ``nsplit``, then j ≥ nsplit
+    (default nsplit = N), each group in cell order; ``split[i]`` holds the starts of the
+    second and third group relative to indptr[i].  With nsplit = the fluid count, the
+    fluid neighbours j > i of a fluid row (the strict upper triangle of the pressure
+    matrix) are contiguous, so the PPE stores no index array of its own.
     """
 
-    def __init__(self, box, cutoff, subdiv=SUBDIV, parallel=None):
+    def __init__(self, box, cutoff, subdiv=SUBDIV, parallel=None, nsplit=None):
         if not np.isfinite(cutoff) or cutoff <= 0:
             raise ValueError("cutoff must be > 0")
         if int(subdiv) < 1:
@@ -432,6 +464,7 @@ class NeighborSearch:
         if np.any(L[: box.dim][box.periodic[: box.dim]] < 2 * cutoff):
             raise ValueError("a periodic box must be at least twice the kernel support (4h) long")
         self.box, self.cutoff, self.m, self.parallel = box, float(cutoff), int(subdiv), parallel
+        self.nsplit = nsplit
         self.lengths = L
         self._indices = np.zeros(0, dtype=np.int32)
         self._indptr = np.zeros(1, dtype=np.int64)
@@ -452,6 +485,8 @@ class NeighborSearch:
         if self._counts.shape[0] != n:
             self._counts = np.zeros(n, dtype=np.int64)
             self._indptr = np.zeros(n + 1, dtype=np.int64)
+            self.split = np.zeros((n, 2), dtype=np.int32)
+        nsplit = n if self.nsplit is None else int(self.nsplit)
         counts, indptr = self._counts, self._indptr
         counts[:] = 0
         gl, nc, cs = _grid(x, box.lo, self.lengths, self.cutoff, self.m)
@@ -466,13 +501,13 @@ class NeighborSearch:
         nchunk = _CHUNKS_PER_THREAD * _threads() if k == 1 else 1  # integers: any chunking
         cut2 = self.cutoff * self.cutoff
         _PASS.run(k, est, xs, order, scell, start, need, gl, cs, nc, self.lengths, self.m,
-                  cut2, nchunk, counts, indptr, self._indices, False)
+                  cut2, nchunk, counts, indptr, self._indices, False, nsplit, self.split)
         nnz = _prefix(counts, indptr)
         if self._indices.shape[0] < nnz:
             self._indices = None  # free the old list before allocating the new
-            self._indices = np.empty(int(nnz * 1.1) + 16, dtype=np.int32)
+            self._indices = np.empty(int(nnz * _SLACK) + 16, dtype=np.int32)
         _PASS.run(k, est, xs, order, scell, start, need, gl, cs, nc, self.lengths, self.m,
-                  cut2, nchunk, counts, indptr, self._indices, True)
+                  cut2, nchunk, counts, indptr, self._indices, True, nsplit, self.split)
         self.last_nnz = int(nnz)
         return indptr, self._indices[:nnz]
 

@@ -85,29 +85,44 @@ def lattice_kernel_sum(dim, dx, h):
     return float(V * (kernels.w(0.0, h, dim) + sum(kernels.w(ri, h, dim) for ri in r)))
 
 
-def _upper_counts(indptr, indices, nf, hptr):
+def _upper_scan(indptr, indices, nf, hptr, ibase, bad):
     """hptr = prefix sums of the number of fluid neighbours j > i of each fluid row i
-    (the entries kept of the symmetric matrix)."""
+    (the entries kept of the symmetric matrix); ibase[i] = where they start in
+    ``indices`` if the row is partitioned (j < i, then fluid j > i, then j ≥ nf: see
+    NeighborSearch), else bad[i] = True (the PPE then keeps its own index copy)."""
     for i in prange(nf):
         c = 0
+        g = 0
+        first = -1
+        wrong = False
         for k in range(indptr[i], indptr[i + 1]):
             j = indices[k]
-            c += (j > i) & (j < nf)
+            grp = 0 if j < i else (1 if j < nf else 2)
+            if grp < g:
+                wrong = True
+            g = grp
+            if grp == 1:
+                c += 1
+                if first < 0:
+                    first = k
         hptr[i + 1] = c
+        ibase[i] = first if first >= 0 else indptr[i]
+        bad[i] = wrong
     hptr[0] = 0
     for i in range(nf):
         hptr[i + 1] += hptr[i]
 
 
-_UPPER = dual(_upper_counts)
+_UPPER = dual(_upper_scan)
 
 
 def _assemble_impl(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, kap, mode,
                    gw, p_o, dt_half, ksum_full, threshold, clip, hptr, hidx, hcoef, diag,
-                   rhs, deficiency, flagged, buf):
+                   rhs, deficiency, flagged, buf, own, write_idx):
     """Each pair once, from the row of its lower index (a fluid–wall pair from the fluid
     row); the symmetric sums (Σc over fluid neighbours, the divergence, the heuristic
-    elimination) go to both rows through the chunk buffers buf (chunks, nf, 5)."""
+    elimination) go to both rows through the chunk buffers buf (chunks, nf, 3); the wall
+    sums, which only the own row adds, to own (nf, 2)."""
     d = x.shape[1]
     nchunk = buf.shape[0]
     L0, L1, L2 = lengths[0], lengths[1], lengths[2]
@@ -130,7 +145,7 @@ def _assemble_impl(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, 
     for ch in prange(nchunk):
         bb = buf[ch]
         for i in range(nf):
-            for a in range(5):
+            for a in range(3):
                 bb[i, a] = 0.0
         for i in range(ch * nf // nchunk, (ch + 1) * nf // nchunk):
             sum_f = 0.0
@@ -181,7 +196,8 @@ def _assemble_impl(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, 
                             bb[j, 2] += c * p_o
                     else:
                         hcoef[pos] = c
-                    hidx[pos] = j
+                    if write_idx:
+                        hidx[pos] = j
                     pos += 1
                 else:
                     sum_w += c
@@ -193,20 +209,18 @@ def _assemble_impl(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, 
             bb[i, 0] += sum_f
             bb[i, 1] += div
             bb[i, 2] += elim
-            bb[i, 3] = sum_w
-            bb[i, 4] = wall_rhs
+            own[i, 0] = sum_w
+            own[i, 1] = wall_rhs
     for i in prange(nf):
         sum_f = 0.0
         div = 0.0
         elim = 0.0
-        sum_w = 0.0
-        wall_rhs = 0.0
+        sum_w = own[i, 0]
+        wall_rhs = own[i, 1]
         for ch in range(nchunk):
             sum_f += buf[ch, i, 0]
             div += buf[ch, i, 1]
             elim += buf[ch, i, 2]
-            sum_w += buf[ch, i, 3]
-            wall_rhs += buf[ch, i, 4]
         # L(p)_i = diagL p_i - sum coef p_j + wall_rhs - D p_o   (wall_rhs: c (p_i - p_j) known)
         if mode == 0:
             D = kap - sum_f - sum_w
@@ -230,26 +244,28 @@ _ASSEMBLE = dual(_assemble_impl)
 
 
 @njit
-def _symv_chunk(ch, nchunk, nf, hptr, hidx, hcoef, xin, qc):
+def _symv_chunk(ch, nchunk, nf, hptr, iarr, ibase, hcoef, xin, qc):
     """Upper-triangle product of rows in chunk ch into qc (nf,): qc_i += Σ_j a_ij x_j,
-    qc_j += a_ij x_i (zeroed here)."""
+    qc_j += a_ij x_i (zeroed here).  Row i's columns: iarr[ibase[i]:], its values:
+    hcoef[hptr[i]:hptr[i+1]]."""
     for i in range(nf):
         qc[i] = 0.0
     for i in range(ch * nf // nchunk, (ch + 1) * nf // nchunk):
         xi = xin[i]
         s = 0.0
+        off = ibase[i] - hptr[i]
         for k in range(hptr[i], hptr[i + 1]):
-            j = hidx[k]
+            j = iarr[off + k]
             a = hcoef[k]
             s += a * xin[j]
             qc[j] += a * xi
         qc[i] += s
 
 
-def _pcg_impl(diag, hptr, hidx, hcoef, nf, b, xv, tol, maxiter, project_mean, qbuf):
+def _pcg_impl(diag, hptr, iarr, ibase, hcoef, nf, b, xv, tol, maxiter, project_mean, qbuf):
     """Jacobi-preconditioned CG on the symmetric matrix stored as its diagonal and
-    strict upper triangle (hptr, hidx, hcoef: 6 bytes per matrix entry instead of 12,
-    half the memory traffic of a mat-vec).  Per iteration four parallel regions: the
+    strict upper triangle (hptr, columns iarr[ibase[i]:], hcoef: at most 6 bytes per
+    matrix entry instead of 12, 4 when the columns are the neighbour list's own).  Per iteration four parallel regions: the
     chunked mat-vec (chunk buffers qbuf (chunks, nf)), its reduction with p·q, the update
     with ‖r‖² and r·z, the search direction.  Every sum runs over the fixed chunks and
     then in chunk order, so the result does not depend on the number of threads.
@@ -283,7 +299,7 @@ def _pcg_impl(diag, hptr, hidx, hcoef, nf, b, xv, tol, maxiter, project_mean, qb
         return 0, 0.0
     # r = b − A x ; p = z = D⁻¹ r
     for ch in prange(nchunk):
-        _symv_chunk(ch, nchunk, n, hptr, hidx, hcoef, xv, qbuf[ch])
+        _symv_chunk(ch, nchunk, n, hptr, iarr, ibase, hcoef, xv, qbuf[ch])
     for ch in prange(nchunk):
         s = 0.0
         t = 0.0
@@ -310,7 +326,7 @@ def _pcg_impl(diag, hptr, hidx, hcoef, nf, b, xv, tol, maxiter, project_mean, qb
     while it < maxiter:
         it += 1
         for ch in prange(nchunk):
-            _symv_chunk(ch, nchunk, n, hptr, hidx, hcoef, p, qbuf[ch])
+            _symv_chunk(ch, nchunk, n, hptr, iarr, ibase, hcoef, p, qbuf[ch])
         for ch in prange(nchunk):
             s = 0.0
             for i in range(ch * n // nchunk, (ch + 1) * n // nchunk):
@@ -366,10 +382,10 @@ def _chunks(nnz):
     return 1 if nnz < SERIAL_NNZ else CHUNKS
 
 
-def _pcg(diag, hptr, hidx, hcoef, nf, b, xv, tol, maxiter, project_mean):
+def _pcg(diag, hptr, iarr, ibase, hcoef, nf, b, xv, tol, maxiter, project_mean):
     nnz = 2 * int(hptr[nf])
     qbuf = np.empty((_chunks(nnz), nf))
-    return _PCG(nnz, diag, hptr, hidx, hcoef, nf, b, xv, tol, maxiter, project_mean, qbuf,
+    return _PCG(nnz, diag, hptr, iarr, ibase, hcoef, nf, b, xv, tol, maxiter, project_mean, qbuf,
                 threshold=SERIAL_NNZ, units=lambda res: abs(res[0]) + 1)
 
 
@@ -396,6 +412,8 @@ class PPE:
         self.deficiency = None
         self.flagged = None
         self._hptr = np.zeros(1, dtype=np.int64)
+        self._ibase = np.zeros(0, dtype=np.int64)
+        self._bad = np.zeros(0, dtype=np.bool_)
         self._hcoef = np.empty(0)
         self._hidx = np.empty(0, dtype=np.int32)
 
@@ -403,35 +421,51 @@ class PPE:
         nnz = int(indptr[nf])
         if self._hptr.shape[0] != nf + 1:
             self._hptr = np.zeros(nf + 1, dtype=np.int64)
-        hptr = self._hptr
-        _UPPER(nnz, indptr, indices, nf, hptr)
+            self._ibase = np.zeros(nf, dtype=np.int64)
+            self._bad = np.zeros(nf, dtype=np.bool_)
+        hptr, ibase = self._hptr, self._ibase
+        _UPPER(nnz, indptr, indices, nf, hptr, ibase, self._bad)
         nh = int(hptr[nf])
+        own_idx = bool(self._bad.any())  # rows not partitioned: keep a column copy
         # the upper-triangle buffers are kept between steps (every entry is rewritten),
         # so a step never holds two of them
         if self._hcoef.shape[0] < nh:
-            self._hcoef = self._hidx = None
-            cap = int(nh * 1.1) + 16
-            self._hcoef = np.empty(cap)
-            self._hidx = np.empty(cap, dtype=np.int32)
-        self.hcoef, self.hidx = self._hcoef[:nh], self._hidx[:nh]
+            self._hcoef = None
+            self._hcoef = np.empty(int(nh * 1.03) + 16)
+        if own_idx and self._hidx.shape[0] < nh:
+            self._hidx = None
+            self._hidx = np.empty(int(nh * 1.03) + 16, dtype=np.int32)
+        if not own_idx:
+            self._hidx = np.empty(0, dtype=np.int32)
+        self.hcoef = self._hcoef[:nh]
+        self.hidx = self._hidx[:nh] if own_idx else self._hidx
+        if own_idx:
+            ibase[:] = hptr[:-1]
+            self.iarr = self.hidx
+        else:
+            self.iarr = indices
         self.diag = np.zeros(nf)
         self.rhs = np.zeros(nf)
         self.deficiency = np.zeros(nf)
         self.flagged = np.zeros(nf, dtype=np.bool_)
-        buf = np.empty((_chunks(nnz), nf, 5))
+        buf = np.empty((_chunks(nnz), nf, 3))
+        own = np.empty((nf, 2))
         _ASSEMBLE(
             nnz // 2, x, vel, kind, nf, indptr, indices, lengths, self.h, self.V, self.rho,
             self.eps ** 2, self.kappa, MODES[self.mode], gw, self.p_o, dt_half,
             self.ksum_full, self.threshold, self.clip, hptr, self.hidx, self.hcoef,
-            self.diag, self.rhs, self.deficiency, self.flagged, buf)
-        self.hptr, self.nf = hptr, nf
+            self.diag, self.rhs, self.deficiency, self.flagged, buf, own, own_idx)
+        self.hptr, self.ibase, self.nf = hptr, ibase, nf
 
     def matrix(self):
         """The assembled A as a scipy CSR matrix (for tests and the scipy solvers)."""
         import scipy.sparse as sp
         nf = self.nf
-        rows = np.repeat(np.arange(nf), np.diff(self.hptr))
-        U = sp.csr_matrix((self.hcoef, (rows, self.hidx.astype(np.int64))), shape=(nf, nf))
+        cnt = np.diff(self.hptr)
+        rows = np.repeat(np.arange(nf), cnt)
+        pos = np.repeat(self.ibase - self.hptr[:-1], cnt) + np.arange(int(self.hptr[nf]))
+        cols = np.asarray(self.iarr)[pos].astype(np.int64)
+        U = sp.csr_matrix((self.hcoef, (rows, cols)), shape=(nf, nf))
         return (U + U.T + sp.diags(self.diag)).tocsr()
 
     def solve(self, p0):
@@ -443,7 +477,7 @@ class PPE:
             x -= x.mean()  # solve for the zero-mean deviation; the level is pinned to p_o
         b = self.rhs.copy()
         if self.solver == "cg":
-            it, res = _pcg(self.diag, self.hptr, self.hidx, self.hcoef, nf, b, x,
+            it, res = _pcg(self.diag, self.hptr, self.iarr, self.ibase, self.hcoef, nf, b, x,
                            self.tol, self.maxiter, project)
             if it < 0:
                 raise PressureSolveError(

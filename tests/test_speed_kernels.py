@@ -203,10 +203,15 @@ def _ref_matrix(x, v, kind, nf, ip, ind, L, h, V, rho, eps2, kap, gw, dt_half, p
 
 
 @pytest.mark.parametrize("dim", [2, 3])
-def test_upper_triangle_ppe_matches_dense_reference(dim):
+@pytest.mark.parametrize("partitioned", [False, True])
+def test_upper_triangle_ppe_matches_dense_reference(dim, partitioned):
     x, v, kind, nf, ip, ind, L, h, dx, gw = _scene(dim, True)
+    if partitioned:  # rows split at nf: the PPE reads its columns from the list itself
+        box = Box([0] * dim, [1.2] * dim, [True] * (dim - 1) + [False], dim)
+        ip, ind = NeighborSearch(box, 2 * h, nsplit=nf).build(x, (kind == FLUID) | (kind == SOLID))
     ppe = pressure.PPE(dim, dx, h, 1000.0, 0.01 * h, p_o=2.0, tol=1e-11)
     ppe.assemble(x, v, kind, nf, ip, ind, L, gw, 1e-3)
+    assert (ppe.hidx.size == 0) == partitioned
     A, b = _ref_matrix(x, v, kind, nf, ip, ind, L, h, ppe.V, 1000.0, ppe.eps ** 2,
                        ppe.kappa, gw, 1e-3, 2.0)
     M = ppe.matrix().toarray()
@@ -229,16 +234,16 @@ def test_pcg_does_not_depend_on_thread_count():
         for nt in (1, 2):
             numba.set_num_threads(nt)
             xv = np.zeros(nf)
-            it = pressure._PCG[1](ppe.diag, ppe.hptr, ppe.hidx, ppe.hcoef, nf, ppe.rhs.copy(),
-                                  xv, 1e-10, 5000, False, qbuf)
+            it = pressure._PCG[1](ppe.diag, ppe.hptr, ppe.iarr, ppe.ibase, ppe.hcoef, nf,
+                                  ppe.rhs.copy(), xv, 1e-10, 5000, False, qbuf)
             res.append((it, xv))
     finally:
         numba.set_num_threads(old)
     assert res[0][0] == res[1][0]
     assert np.array_equal(res[0][1], res[1][1])
     xs = np.zeros(nf)
-    pressure._PCG[0](ppe.diag, ppe.hptr, ppe.hidx, ppe.hcoef, nf, ppe.rhs.copy(), xs, 1e-10,
-                     5000, False, qbuf)
+    pressure._PCG[0](ppe.diag, ppe.hptr, ppe.iarr, ppe.ibase, ppe.hcoef, nf, ppe.rhs.copy(),
+                     xs, 1e-10, 5000, False, qbuf)
     assert np.array_equal(xs, res[0][1])  # serial = parallel with the same chunks
 
 
