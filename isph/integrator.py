@@ -124,7 +124,8 @@ class Simulation:
         self.nf = int(np.sum(setup.kind == FLUID))
         self.need_row = (setup.kind == FLUID) | (setup.kind == SOLID)
         self.cut = 2.0 * der.h
-        self.nsearch = neighbors.NeighborSearch(self.box, self.cut)  # keeps its buffers
+        # keeps its buffers; rows split at nf so the PPE reuses the list's columns
+        self.nsearch = neighbors.NeighborSearch(self.box, self.cut, nsplit=self.nf)
         self.ppe = PPE(self.dim, der.dx, der.h, der.rho, der.eps,
                        mode=cfg["numerics.free_surface"], p_o=cfg["numerics.p_ambient"],
                        tol=cfg["numerics.ppe_tol"], maxiter=cfg["numerics.ppe_maxiter"],
