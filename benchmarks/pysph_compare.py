@@ -22,9 +22,9 @@ interpreter) and measured here exactly like an isph run:
 * particle-steps per second = N × steps / time.
 
 The isph runs are ``isph run config/scenes/elliptical_drop.yaml`` at h/Δx in
---isph-h-ratio and Δx in --isph-dx.  Summary rows: for each code/scheme the wall time
-to reach 1 % semi-axis error (log–log interpolation between resolutions) and the ratio
-of PySPH's fastest incompressible scheme to isph's fastest setting.
+--isph-h-ratio and Δx in --isph-dx.  Summary rows: for each code/scheme the wall time of
+its cheapest run within 1 % (for b alone and for max(a, b); flagged as an upper bound
+when that is the code's cheapest run), and the ratio of PySPH's to isph's.
 """
 from __future__ import annotations
 
@@ -119,25 +119,102 @@ def run_isph(dx, hr, threads, work):
 
 
 def time_to_target(rows, key="semi_axis_error", target=TARGET):
-    """Wall time at |rows[key]| = target, interpolated log–log between the two
-    resolutions that bracket it (the fastest run below target if none brackets;
-    None if never reached)."""
-    pts = sorted(((abs(r[key]), r["time_s"]) for r in rows if r.get("status") == "ok"),
-                 key=lambda p: -p[0])
-    for (e1, t1), (e2, t2) in zip(pts, pts[1:]):
-        if e1 >= target >= e2 and e1 > 0 and e2 > 0:
-            if e1 == e2:
-                return t1
-            f = (math.log(target) - math.log(e1)) / (math.log(e2) - math.log(e1))
-            return math.exp(math.log(t1) + f * (math.log(t2) - math.log(t1)))
-    ok = [t for e, t in pts if e <= target]
-    return min(ok) if ok else None
+    """(seconds, is_upper_bound): the wall time of the cheapest run whose |rows[key]| is
+    at most target (convergence in Δx is not monotone, so no interpolation), and whether
+    that run is the code's cheapest of all (then the true time to target may be less);
+    (None, False) if no run reaches it."""
+    ok = [r["time_s"] for r in rows if r.get("status") == "ok" and abs(r[key]) <= target]
+    if not ok:
+        return None, False
+    allt = [r["time_s"] for r in rows if r.get("status") == "ok"]
+    return min(ok), min(ok) == min(allt)
 
 
 def summarise(rows):
     """Per code/scheme: time to 1 % error of the major semi-axis b (extent; what PySPH's
     example reports) and of max(|a|, |b|) errors; plus the PySPH-fastest / isph-fastest
-    ratios and particle-steps/s at the largest common N."""
+    ratios."""
+    summary = []
+    for key in sorted({(r["code"], r["scheme"]) for r in rows}):
+        rr = [r for r in rows if (r["code"], r["scheme"]) == key]
+        tb, bb = time_to_target(rr, "b_error")
+        tm, bm = time_to_target(rr, "semi_axis_error")
+        summary.append({"code": key[0], "scheme": key[1], "time_to_1pct_b_s": tb,
+                        "b_upper_bound": bb, "time_to_1pct_max_s": tm, "max_upper_bound": bm})
+    ratios = {}
+    for m in ("time_to_1pct_b_s", "time_to_1pct_max_s"):
+        best = {c: min((s[m] for s in summary if s["code"] == c and s[m]), default=None)
+                for c in ("isph", "pysph")}
+        ratios[m] = best["pysph"] / best["isph"] if best["isph"] and best["pysph"] else None
+    return summary, ratios
+
+
+def figure(path, rows):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
+    for key in sorted({(r["code"], r["scheme"]) for r in rows if r.get("status") == "ok"}):
+        rr = sorted((r for r in rows if (r["code"], r["scheme"]) == key and r.get("status") == "ok"),
+                    key=lambda r: r["N"])
+        style = "o-" if key[0] == "isph" else "s--"
+        label = key[1] if key[0] == "isph" else f"PySPH {key[1]}"
+        ax[0].loglog([r["time_s"] for r in rr], [r["semi_axis_error"] for r in rr], style,
+                     label=label + " max(a,b)")
+        ax[0].loglog([r["time_s"] for r in rr], [abs(r["b_error"]) for r in rr], style,
+                     alpha=0.4, label=label + " b")
+        ax[1].loglog([r["N"] for r in rr], [r["N"] * r["steps"] / r["time_s"] for r in rr],
+                     style, label=label)
+    ax[0].axhline(TARGET, color="k", lw=0.8, ls=":")
+    ax[0].set_xlabel("wall time of the time loop [s]")
+    ax[0].set_ylabel("semi-axis error at t = 0.0075 s")
+    ax[0].legend(fontsize=7)
+    ax[1].set_xlabel("particles N")
+    ax[1].set_ylabel("particle-steps per second")
+    ax[1].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--pysph-python", default="", help="python of the PySPH venv ('' = skip PySPH)")
+    p.add_argument("--schemes", default="iisph")
+    p.add_argument("--nx", default="20,30,40")
+    p.add_argument("--isph-dx", default="0.1,0.07,0.05,0.035,0.025")
+    p.add_argument("--isph-h-ratio", default="1.3,3")
+    p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--out", default="results/bench/pysph.csv")
+    p.add_argument("--figure", default="results/bench/pysph.png")
+    p.add_argument("--from-csv", default=None, nargs="+",
+                   help="re-summarise earlier --out CSVs (merged) instead of running")
+    a = p.parse_args(argv)
+    if a.from_csv:
+        rows = []
+        for path in a.from_csv:
+            with open(path) as fh:
+                rows += [{k: _num(v) for k, v in r.items()} for r in csv.DictReader(fh)]
+        return _finish(a, rows)
+    jobs = [("isph", float(hr), float(dx)) for hr in a.isph_h_ratio.split(",")
+            for dx in a.isph_dx.split(",")]
+    if a.pysph_python:
+        jobs += [("pysph", scheme, int(nx)) for scheme in a.schemes.split(",")
+                 for nx in a.nx.split(",")]
+    # interleave the two codes, small runs first, so that a drifting machine load hits
+    # both alike
+    size = {j: (2.0 / j[2] if j[0] == "isph" else 2.0 * j[2]) for j in jobs}
+    jobs.sort(key=lambda j: (size[j], j[0]))
+    rows = []
+    with tempfile.TemporaryDirectory() as work:
+        for code, var, res in jobs:
+            if code == "isph":
+                rows.append(run_isph(res, var, a.threads, work))
+            else:
+                rows.append(run_pysph(a.pysph_python, var, res, a.threads, work))
+            rows[-1]["load_avg"] = os.getloadavg()[0]
+            print(json.dumps(rows[-1]), flush=True)
     return _finish(a, rows)
 
 
@@ -152,8 +229,9 @@ def _num(v):
 def _finish(a, rows):
     summary, ratios = summarise(rows)
     for srow in summary:
-        print(f"time to 1 % error: {srow['code']:5s} {srow['scheme']:14s} b {srow['time_to_1pct_b_s']}"
-              f"  max(a,b) {srow['time_to_1pct_max_s']}")
+        print(f"time to 1 % error: {srow['code']:5s} {srow['scheme']:14s} "
+              f"b {srow['time_to_1pct_b_s']} (upper bound {srow['b_upper_bound']})  "
+              f"max(a,b) {srow['time_to_1pct_max_s']} (upper bound {srow['max_upper_bound']})")
     for m, v in ratios.items():
         print(f"PySPH fastest / isph fastest, {m}: {v}")
     out = Path(a.out)
