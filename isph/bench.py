@@ -305,7 +305,7 @@ def figure(path, core, scaling, fits):
         bottom += vals
     ax[1].axhline(4.0, color="k", ls="--", lw=0.8, label="target 4×")
     ax[1].set_ylabel("step time / bare pair loop")
-    ax[1].set_title("phases (median over steps)")
+    ax[1].set_title("phases: fastest step / fastest bare pair loop")
     ax[1].legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
