@@ -49,7 +49,7 @@
 #         mem_mb: 2000                  # Slurm --mem per run
 #         runtime: 60                   # minutes, Slurm -t per run
 #     convergence: {searches: [search, dx1.0, dx0.75], bench_steps: 10}
-#     cap_check: {dx: 2.0e-6, velocity: 0.5, cap_half_angle_deg: [60.0, 180.0]}
+#     cap_check: {dx: 2.0e-6, velocity: 0.5, cap_half_angle_deg: [60.0, 70.0, 180.0]}
 import sys as _bridge_sys
 from pathlib import Path as _BridgePath
 
@@ -244,7 +244,6 @@ rule bridge_convergence_table:
 rule bridge_convergence_projection:
     input:
         scene=BRIDGE["scene_file"],
-        reference="results/bridge/search/runs.csv",
     output:
         json="results/bridge/convergence_projection.json",
         md="results/bridge/convergence_projection.md",
@@ -256,6 +255,9 @@ rule bridge_convergence_projection:
         searches={s: BRIDGE.search(s) for s in BRIDGE["convergence"]["searches"]},
         sets=BRIDGE["set"],
         steps=BRIDGE["convergence"]["bench_steps"],
+        # the runs of the first search scale the step counts (not an input, so that the
+        # projection never re-runs the search; run `bridge` first)
+        reference=f"results/bridge/{BRIDGE['convergence']['searches'][0]}/runs.csv",
     threads: 1
     resources:
         mem_mb=8000,

@@ -53,7 +53,7 @@ DEFAULTS = {
     # Richardson extrapolation of v_c over these searches (3 resolutions)
     "convergence": {"searches": ["search", "dx1.0", "dx0.75"], "bench_steps": 10},
     # the wall cap against a full shell: one run each, same outcome expected
-    "cap_check": {"dx": 2.0e-6, "velocity": 0.5, "cap_half_angle_deg": [60.0, 180.0]},
+    "cap_check": {"dx": 2.0e-6, "velocity": 0.5, "cap_half_angle_deg": [60.0, 70.0, 180.0]},
 }
 NESTED = ("t_end", "references", "convergence", "cap_check")
 RUN = "results/bridge/{search}/runs/v{v}"

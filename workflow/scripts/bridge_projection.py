@@ -1,12 +1,14 @@
 """Projected cost of the resolution study: a short bench run at each dx (1 thread,
 its own process for the memory high-water mark) gives seconds per step, particles
 and the time step; the reference search (results/bridge/search/runs.csv) gives the
-number of runs and steps, which are scaled by the time-step ratio."""
+number of runs and steps, which are scaled by the time-step ratio (same runs, same
+rounds: the projection assumes the search takes as many runs at every dx)."""
 import json
 import subprocess
 import sys
 
 import pandas as pd
+from bridge_config import _yaml
 
 sm = snakemake  # noqa: F821
 BENCH = r"""
@@ -30,17 +32,23 @@ print(json.dumps({"s_per_step": wall, "dt": sum(dts) / n, "n": len(setup.x), "n_
                   "phases": {k: v / (n + 1) for k, v in sim.timings.seconds.items()},
                   "rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
 """
-ref = pd.read_csv(sm.input.reference)
+try:
+    ref = pd.read_csv(sm.params.reference)
+except FileNotFoundError:
+    raise SystemExit(f"bridge_convergence_projection: {sm.params.reference} is missing; "
+                     "run the `bridge` target first") from None
 ref = ref[ref["round"].astype(str) != "showcase"]
 with open(sm.log[0], "w") as log:
     res = {}
     for name, s in sm.params.searches.items():
         sets = {**sm.params.sets, **s["set"], "numerics.dx": s["dx"],
                 "initial.approach_velocity": 1.0}
-        args = [f"{k}={v}" for k, v in sets.items()]
+        args = [f"{k}={_yaml(v)}" for k, v in sets.items()]
         out = subprocess.run([sys.executable, "-c", BENCH, sm.input.scene, str(sm.params.steps),
-                              *args], capture_output=True, text=True, check=True)
-        print(name, out.stderr[-2000:], file=log)
+                              *args], capture_output=True, text=True)
+        print(name, out.stderr[-2000:], file=log, flush=True)
+        if out.returncode:
+            raise SystemExit(f"bench {name} failed (exit {out.returncode}), see {sm.log[0]}")
         res[name] = {"dx": s["dx"], **json.loads(out.stdout.strip().splitlines()[-1])}
     base = min(res.values(), key=lambda r: -r["dx"])       # the coarsest
     n_runs = len(ref)
