@@ -25,6 +25,9 @@
 #   results/bridge/convergence.{csv,json}, results/figures/bridge_convergence.{png,pdf}
 #   results/bridge/convergence_projection.{json,md}, results/bridge/cap_check.{csv,json}
 #
+# Run files are temp(): after editing a bridge script or rule, add
+# `--rerun-triggers mtime`, or Snakemake re-runs every simulation of a finished search.
+#
 # Config: the `bridge:` section of config/config.yaml.  Every key is optional; defaults
 # are DEFAULTS in workflow/scripts/bridge_config.py (a search given in the config
 # replaces only the keys it names).  Unknown keys are rejected.
