@@ -23,6 +23,7 @@ studies:
   - stability
   - free_surface_ellipse
   - free_surface_drop
+  - pressure_gradient
   - bridge
   - splash
 
@@ -40,6 +41,7 @@ aliases:
   numerics.h_ratio: hr
   numerics.dt_safety: dts
   numerics.free_surface: fs
+  numerics.pressure_gradient: pg
   numerics.dx: dx
   fluid.sigma: sigma
   fluid.rho: rho
@@ -303,6 +305,28 @@ free_surface_drop:             # heuristic free surface vs Nair-Tomar: oscillati
     set: {periods: 4, frames_per_period: 60, resolution: 80}
     grid:
       numerics.free_surface: [nair_tomar, heuristic]
+  runtime: 240
+
+pressure_gradient:             # paper's symmetric pressure force vs the renormalised one
+  scene: oscillating_drop      # (isph/forces.py): the symmetric form's pressure stress
+  length: 2.0                  # lowers the effective sigma; the renormalised carries none
+  metrics: [oscillation]
+  columns:
+    measured: oscillation.sigma_measured
+    reference: oscillation.sigma
+    error: oscillation.period_error
+  target: 0.05
+  quick:
+    set: {periods: 3, frames_per_period: 30, resolution: 20}
+    grid:
+      numerics.pressure_gradient: [symmetric, renormalised]
+      numerics.h_ratio: [2.75, 3.0, 3.25, 3.75]
+  paper:
+    set: {periods: 4, frames_per_period: 60}
+    grid:
+      numerics.pressure_gradient: [symmetric, renormalised]
+      numerics.h_ratio: [2.75, 3.0, 3.25, 3.75]
+      resolution: [40, 80]
   runtime: 240
 
 # ------------------------------------------------- other engineers' studies

@@ -70,6 +70,13 @@ CORE: dict[str, Param] = {
     "numerics.solver": Param("cg", "choice", "-", "PPE solver: cg (numba, parallel Jacobi-PCG), "
                              "scipy-cg, scipy-bicgstab (optionally preconditioned by AMG)",
                              choices=("cg", "scipy-cg", "scipy-bicgstab", "scipy-minres")),
+    "numerics.pressure_gradient": Param("symmetric", "choice", "-",
+                                        "pressure force: symmetric (paper Eq. 3, "
+                                        "(p_a + p_b)∇W) or renormalised ((p_a L_a + p_b L_b)∇W, "
+                                        "L = M⁻¹ the kernel-gradient correction; its pair stress "
+                                        "is isotropic, so the pressure adds no spurious surface "
+                                        "tension — see isph/forces.py)",
+                                        choices=("symmetric", "renormalised")),
     "numerics.kappa_clip": Param(True, "bool", "-", "Nair–Tomar model: drop the p_o coupling of "
                                  "particles whose kernel is overfull (κ − Σc > 0), which keeps the "
                                  "PPE matrix diagonally dominant; false = paper's Eq. 6 as printed"),

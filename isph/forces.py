@@ -12,6 +12,25 @@ contribute nothing):
     a^p_a = −Σ_b m_b ((p_a − p_o) + (p_b − p_o))/(ρ_aρ_b) ∇_aW_ab ,
 
 with the wall pressure p_b = p_a + ρ(g − a_b)·(r_b − r_a) (see :mod:`isph.pressure`).
+
+``numerics.pressure_gradient: renormalised`` replaces ∇_aW_ab by L_a∇_aW_ab in the
+a-term and L_b∇_aW_ab in the b-term, L_a = M_a⁻¹, M_a = −Σ_b V_b r_ab ⊗ ∇_aW_ab over all
+neighbours of fluid a (walls and solids keep L = I):
+
+    a^p_a = −Σ_b m_b ((p_a − p_o) L_a + (p_b − p_o) L_b)/(ρ_aρ_b) ∇_aW_ab .
+
+Why.  With the pairwise force the liquid's ISPH pressure is ≈ −P_v (Eqs. 22–23), 10–20
+times the Laplace jump.  The virial of the symmetric pressure pair forces is
+−Σ_a V_a p_a M_a, and M_a is anisotropic in the surface layer (the missing cap cuts
+the normal more than the tangential second moment), so the symmetric form carries a
+surface tension of its own: −0.48 σ on the relaxed 2D slab, −0.61 σ in 3D, halving the
+effective σ (tests/test_capillary_physics.py).  The renormalised pair forces are still
+antisymmetric (linear momentum exact; angular momentum only up to the non-central part)
+and their virial is −Σ_a V_a p_a M_a L_aᵀ = −Σ_a V_a p_a I: isotropic, no surface tension
+from the pressure, whatever the pressure field.  Its cost: the operator is not
+consistent for a pressure that vanishes at the free surface (elliptical drop centre
+pressure −23 % instead of +1.8 %), so it is an option, not the default.  Where
+det M_a < det_min (spray, a one-particle filament) L_a = I.
 Wall velocities u_b are the wall's own (zero, or the rigid-body velocity): no slip.
 Every pair term is antisymmetric (u_ab, r_ab flip sign, the coefficients do not), so
 each pair is evaluated once, from the row of its lower index (fluid rows come first,
@@ -162,8 +181,8 @@ def _nonpressure(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu, e
                  eps2, s_ll, s_ls, g, out, buf)
 
 
-def _pressure_acc_impl(x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o, gw, out,
-                       buf):
+def _pressure_acc_impl(x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o, gw, Lm,
+                       out, buf):
     """out[i] = a^p_i for fluid i; force on SOLID particle i (N); else 0."""
     n, d = x.shape
     nchunk = buf.shape[0]
@@ -179,6 +198,7 @@ def _pressure_acc_impl(x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o,
             xi1 = x[i, 1]
             xi2 = x[i, 2] if d == 3 else 0.0
             pi = p[i] - p_o
+            Li = Lm[i]
             acc0 = 0.0
             acc1 = 0.0
             acc2 = 0.0
@@ -206,10 +226,21 @@ def _pressure_acc_impl(x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o,
                     if d == 3:
                         gd -= gw[j, 2] * dx2
                     pj = pi + rho * gd
-                coef = -m * (pi + pj) / (rho * rho) * fr
-                t0 = coef * dx0
-                t1 = coef * dx1
-                t2 = coef * dx2
+                # −m/ρ² (p_i L_i + p_j L_j) ∇_iW_ij, L = I for walls and solids
+                ci = -m * pi / (rho * rho) * fr
+                cj = -m * pj / (rho * rho) * fr
+                t0 = ci * (Li[0, 0] * dx0 + Li[0, 1] * dx1 + Li[0, 2] * dx2)
+                t1 = ci * (Li[1, 0] * dx0 + Li[1, 1] * dx1 + Li[1, 2] * dx2)
+                t2 = ci * (Li[2, 0] * dx0 + Li[2, 1] * dx1 + Li[2, 2] * dx2)
+                if kj == FLUID:
+                    Lj = Lm[j]
+                    t0 += cj * (Lj[0, 0] * dx0 + Lj[0, 1] * dx1 + Lj[0, 2] * dx2)
+                    t1 += cj * (Lj[1, 0] * dx0 + Lj[1, 1] * dx1 + Lj[1, 2] * dx2)
+                    t2 += cj * (Lj[2, 0] * dx0 + Lj[2, 1] * dx1 + Lj[2, 2] * dx2)
+                else:
+                    t0 += cj * dx0
+                    t1 += cj * dx1
+                    t2 += cj * dx2
                 acc0 += t0
                 acc1 += t1
                 acc2 += t2
@@ -237,9 +268,103 @@ def _pressure_acc_impl(x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o,
 _PRESSURE_ACC = dual(_pressure_acc_impl)
 
 
-def _pressure_acc(x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o, gw, out):
-    """Pressure accelerations (see module docstring) into ``out`` (N, d)."""
+def _pressure_acc(x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o, gw, Lm, out):
+    """Pressure accelerations (see module docstring) into ``out`` (N, d).
+    ``Lm`` (nf, 3, 3): per-fluid-particle gradient correction (identity: the paper's
+    symmetric form; :func:`renormalisation` for the renormalised form)."""
     nnz = indptr[nf]
     buf = np.empty((_chunks(nnz), x.shape[0], 3))
     _PRESSURE_ACC(nnz // 2, x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o, gw,
-                  out, buf)
+                  Lm, out, buf)
+
+
+def _renorm_impl(x, nf, indptr, indices, lengths, h, V, det_min, Lm):
+    """Lm[i] = M_i⁻¹, M_i = −Σ_j V_j r_ij ⊗ ∇_iW_ij over all neighbours of fluid i
+    (fluid, wall, solid).  Where det M_i < det_min (a particle with too few neighbours
+    to define a gradient: spray, a one-particle filament) Lm[i] = I.  Each iteration
+    writes only its own row."""
+    d = x.shape[1]
+    L0, L1, L2 = lengths[0], lengths[1], lengths[2]
+    for i in prange(nf):
+        m00 = 0.0
+        m01 = 0.0
+        m02 = 0.0
+        m11 = 0.0
+        m12 = 0.0
+        m22 = 0.0
+        xi0 = x[i, 0]
+        xi1 = x[i, 1]
+        xi2 = x[i, 2] if d == 3 else 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            dx0 = xi0 - x[j, 0]
+            dx1 = xi1 - x[j, 1]
+            dx2 = xi2 - x[j, 2] if d == 3 else 0.0
+            if L0 > 0.0:
+                dx0 -= L0 * math.floor(dx0 / L0 + 0.5)
+            if L1 > 0.0:
+                dx1 -= L1 * math.floor(dx1 / L1 + 0.5)
+            if L2 > 0.0:
+                dx2 -= L2 * math.floor(dx2 / L2 + 0.5)
+            r = math.sqrt(dx0 * dx0 + dx1 * dx1 + dx2 * dx2)
+            c = -V * kernels.dw_over_r(r, h, d)
+            m00 += c * dx0 * dx0
+            m01 += c * dx0 * dx1
+            m11 += c * dx1 * dx1
+            if d == 3:
+                m02 += c * dx0 * dx2
+                m12 += c * dx1 * dx2
+                m22 += c * dx2 * dx2
+        for a in range(3):
+            for b in range(3):
+                Lm[i, a, b] = 0.0
+        if d == 2:
+            det = m00 * m11 - m01 * m01
+            if det < det_min:
+                Lm[i, 0, 0] = 1.0
+                Lm[i, 1, 1] = 1.0
+            else:
+                Lm[i, 0, 0] = m11 / det
+                Lm[i, 1, 1] = m00 / det
+                Lm[i, 0, 1] = -m01 / det
+                Lm[i, 1, 0] = -m01 / det
+            Lm[i, 2, 2] = 1.0
+        else:
+            c00 = m11 * m22 - m12 * m12
+            c01 = m02 * m12 - m01 * m22
+            c02 = m01 * m12 - m02 * m11
+            det = m00 * c00 + m01 * c01 + m02 * c02
+            if det < det_min:
+                Lm[i, 0, 0] = 1.0
+                Lm[i, 1, 1] = 1.0
+                Lm[i, 2, 2] = 1.0
+            else:
+                Lm[i, 0, 0] = c00 / det
+                Lm[i, 0, 1] = c01 / det
+                Lm[i, 0, 2] = c02 / det
+                Lm[i, 1, 0] = c01 / det
+                Lm[i, 1, 1] = (m00 * m22 - m02 * m02) / det
+                Lm[i, 1, 2] = (m01 * m02 - m00 * m12) / det
+                Lm[i, 2, 0] = c02 / det
+                Lm[i, 2, 1] = (m01 * m02 - m00 * m12) / det
+                Lm[i, 2, 2] = (m00 * m11 - m01 * m01) / det
+
+
+_RENORM = dual(_renorm_impl)
+
+
+def identity_correction(nf):
+    """Lm for the paper's symmetric pressure force (Eq. 3): identity per fluid particle."""
+    Lm = np.zeros((nf, 3, 3))
+    Lm[:, 0, 0] = Lm[:, 1, 1] = Lm[:, 2, 2] = 1.0
+    return Lm
+
+
+def renormalisation(x, nf, indptr, indices, lengths, h, V, det_min=0.05, out=None):
+    """Per-fluid-particle correction L_i = M_i⁻¹ (see :func:`_renorm_impl`) as (nf, 3, 3).
+    ``det_min``: threshold on det M_i (1 for a full kernel, ½ᵈ⁻¹…½ᵈ at a flat surface)."""
+    if not (det_min > 0):
+        raise ValueError(f"det_min must be > 0, got {det_min!r}")
+    Lm = np.empty((nf, 3, 3)) if out is None else out
+    _RENORM(indptr[nf], x, nf, indptr, indices, lengths, h, V, det_min, Lm)
+    return Lm

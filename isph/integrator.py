@@ -133,6 +133,8 @@ class Simulation:
                        heuristic_threshold=cfg["numerics.heuristic_threshold"],
                        clip=cfg["numerics.kappa_clip"])
         self.p_o = cfg["numerics.p_ambient"]
+        self.renormalise = cfg["numerics.pressure_gradient"] == "renormalised"
+        self._Lm = forces.identity_correction(self.nf)
         self.bodies = setup.bodies
         self.timings = Timings()
         self.log = {k: [] for k in ("step", "t", "dt", "ppe_iterations", "ppe_residual",
@@ -178,8 +180,13 @@ class Simulation:
     def _pressure_acc(self, p):
         st, d = self.state, self.der
         out = np.empty_like(st.x)
+        if self.renormalise:
+            Lm = forces.renormalisation(st.x, self.nf, self.indptr, self.indices,
+                                        self.lengths, d.h, d.V, out=self._Lm)
+        else:
+            Lm = self._Lm
         forces._pressure_acc(st.x, p, st.kind, self.nf, self.indptr, self.indices,
-                             self.lengths, d.h, d.m, d.rho, self.p_o, self.gw, out)
+                             self.lengths, d.h, d.m, d.rho, self.p_o, self.gw, Lm, out)
         return out
 
     def _initial_forces(self):

@@ -663,3 +663,46 @@ def fig_free_surface(ell, ell_h5, drop, drop_h5):
         ax.legend(loc="upper left", ncol=2, fontsize=6.5)
     fig.tight_layout()
     return fig
+
+
+# ---------------------------------------------------------- pressure force
+def fig_pressure_gradient(df):
+    """Symmetric (Eq. 3) vs renormalised pressure force on the oscillating drop: (a) σ
+    from the period / σ set, (b) period error, both against h/Δx, one line per form and
+    resolution.  Runs without a period (over-damped, unstable) are left out."""
+    fig, (ax, axe) = plt.subplots(1, 2, figsize=(7.6, 3.0))
+    d = df.copy()
+    if "resolution" not in d:
+        d["resolution"] = 0
+    k = 0
+    for form, marker in (("symmetric", "o"), ("renormalised", "s")):
+        for res in sorted(d["resolution"].unique()):
+            sel = (d["numerics.pressure_gradient"] == form) & (d["resolution"] == res)
+            s = d[sel].sort_values("numerics.h_ratio")
+            s = s[np.isfinite(pd_float(s["measured"]))]
+            if s.empty:
+                continue
+            lab = f"{form}" + (f", A/Δx = {res:g}" if res else "")
+            ax.plot(s["numerics.h_ratio"], s["measured"] / s["reference"], marker=marker,
+                    color=f"C{k}", label=lab)
+            axe.plot(s["numerics.h_ratio"], 100 * s["error"], marker=marker, color=f"C{k}",
+                     label=lab)
+            k += 1
+    ax.axhline(1.0, color="k", ls="--", lw=0.8)
+    ax.set_xlabel("h/Δx")
+    ax.set_ylabel("σ from period / σ set")
+    ax.set_ylim(0, 1.2)
+    ax.set_title("(a) effective surface tension")
+    ax.legend(fontsize=7)
+    axe.axhline(0.0, color="k", ls="--", lw=0.8)
+    axe.set_xlabel("h/Δx")
+    axe.set_ylabel("period error vs Eq. 26 [%]")
+    axe.set_title("(b) period error")
+    fig.tight_layout()
+    return fig
+
+
+def pd_float(s):
+    """A column as float64 (None/strings -> NaN)."""
+    return np.array([float(v) if v is not None and v == v and v != "" else np.nan
+                     for v in s], dtype=float)

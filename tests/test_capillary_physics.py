@@ -185,3 +185,57 @@ def test_capillary_rise_matches_jurin(rise):
     """Paper §3.3 target: within 3 % of Jurin with the meniscus correction."""
     r = METRICS["rise"](rise)
     assert abs(r["error"]) < 0.03
+
+
+# ---------------------------------------------------------------- renormalised pressure force
+# numerics.pressure_gradient = renormalised (isph/forces.py): the pressure pair forces'
+# virial is isotropic, so the pressure adds no surface tension.  What is left of the
+# deficit is the relaxed surface structure: the outer two particle layers of the slab open
+# to 1.24 Δx and 1.19 Δx (symmetric form: 0.86 Δx, 1.14 Δx), and the pair force's own
+# Kirkwood–Buff σ on that structure drops to 0.80 σ (h/Δx = 3; 0.88–0.91 σ at 2.75, 3.25,
+# 3.75).  Measured drop σ from the period: 0.90 / 0.87 / 0.82 / 0.82 σ at h/Δx = 2.75 /
+# 3 / 3.25 / 3.75 (A/Δx = 20), 0.82 σ at A/Δx = 40, 0.80 σ in 3D (A/Δx = 20, h/Δx = 3).
+
+RENORM = {"numerics.pressure_gradient": "renormalised"}
+
+
+@pytest.fixture(scope="module")
+def slab_renorm(tmp_path_factory):
+    """The flat slab of :func:`slab` with the renormalised pressure force (≈ 10 s)."""
+    return _run(tmp_path_factory.mktemp("slab_r"), "slab_r",
+                {"scene": "static_drop", "geometry": {"shape": "slab", "side": 3.2}},
+                **{"numerics.dx": 0.1, "numerics.h_ratio": 3.0, "numerics.t_end": 2.0,
+                   "output.every": 0.1}, **RENORM)
+
+
+def test_renormalised_pressure_force_carries_no_surface_tension(slab_renorm):
+    """Virial of the renormalised pressure pair forces is −Σ V p I: its σ is zero up to
+    round-off (symmetric form: −0.48 σ), and the bulk pressure is still −P_v (1 %)."""
+    r = METRICS["laplace"](slab_renorm)
+    assert abs(r["sigma_pressure"]) < 1e-9
+    assert abs(r["virial_error"]) < 0.01
+    assert r["sigma_mechanical"] > 0.75  # measured 0.80 σ (symmetric: 0.48 σ)
+
+
+@pytest.fixture(scope="module")
+def drop20_renorm(tmp_path_factory):
+    return _run(tmp_path_factory.mktemp("osc_r"), "osc20_r", {"scene": "oscillating_drop"},
+                **{"numerics.dx": 0.1, "numerics.t_end": 6.6, "output.every": 0.04}, **RENORM)
+
+
+def test_renormalised_pressure_force_restores_most_of_sigma(drop20, drop20_renorm):
+    """Same drop, both forms: the renormalised period error is under a third of the
+    symmetric one (measured +10.8 % against +51 %; σ from the period 0.81 σ vs 0.44 σ)."""
+    sym = METRICS["oscillation"](drop20)
+    ren = METRICS["oscillation"](drop20_renorm)
+    assert ren["overdamped"] is False and ren["n_periods"] >= 1.5
+    assert abs(ren["period_error"]) < abs(sym["period_error"]) / 3.0
+    assert ren["sigma_measured"] > 0.75
+
+
+@pytest.mark.xfail(strict=True, reason="renormalised: period +10.8 % at A/Δx = 20 (+10.2 % at "
+                   "40): the relaxed surface layers open to ≈ 1.2 Δx and the pair force's own σ "
+                   "falls to ≈ 0.82 σ; see the comment above")
+def test_renormalised_drop_period_matches_rayleigh(drop20_renorm):
+    r = METRICS["oscillation"](drop20_renorm)
+    assert abs(r["period_error"]) < 0.10

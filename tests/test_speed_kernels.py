@@ -172,6 +172,7 @@ def test_symmetric_force_kernels_match_row_references(dim, periodic):
     ref = _ref_nonpressure(x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, eps2, s_ll, s_ls, g)
     p = np.random.default_rng(1).normal(0, 50.0, len(x))
     refp = _ref_pressure_acc(x, p, kind, nf, ip, ind, L, h, m, rho, 3.0, gw)
+    Lm = forces.identity_correction(nf)
     for variant in (0, 1):  # serial, parallel, each with 1 and CHUNKS buffers
         for nchunk in (1, forces.CHUNKS):
             out = np.empty_like(x)
@@ -180,7 +181,7 @@ def test_symmetric_force_kernels_match_row_references(dim, periodic):
                                          s_ll, s_ls, g, out, buf)
             assert np.abs(out - ref).max() < 1e-12 * np.abs(ref).max()
             forces._PRESSURE_ACC[variant](x, p, kind, nf, ip, ind, L, h, m, rho, 3.0, gw,
-                                          out, buf)
+                                          Lm, out, buf)
             assert np.abs(out - refp).max() < 1e-12 * np.abs(refp).max()
 
 

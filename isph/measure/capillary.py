@@ -373,18 +373,22 @@ def measure_rise(path, max_frames=60):
 
 
 # ------------------------------------------------------------------------------- laplace
-def slab_surface_tension(x, p_gauge, period, der):
+def slab_surface_tension(x, p_gauge, period, der, pressure_gradient="symmetric"):
     """Mechanical surface tension of a flat slab from its pair forces [N/m].
 
-    σ = (1/(2A)) Σ_{pairs} F_ab (z_ab² − |x_ab,∥|²/(d − 1)) / r_ab, A = period^(d−1) the
-    area of one face (two faces), the sum over pairs within 2h with the minimum image
-    along the periodic axes, F_ab the central pair force (positive = repulsive).  Two
-    contributions (returned separately):
+    σ = (1/(2A)) Σ_{pairs} (z_ab f_ab,z − x_ab,∥·f_ab,∥/(d − 1)), f_ab the force on a
+    from b, r_ab = r_a − r_b (for a central force f = F r̂, F > 0 repulsive, the summand
+    is F (z_ab² − |x_ab,∥|²/(d − 1))/r_ab), A = period^(d−1) the area of one face (two
+    faces), the sum over pairs within 2h with the minimum image along the periodic
+    axes.  Two contributions (returned separately):
 
     * ``pair``: the cosine force of Eq. 12 (s_ll) — the Kirkwood–Buff σ of Eqs. 20–21;
-    * ``pressure``: the symmetric SPH pressure force of Eq. 3 written as a pair force,
-      F_ab = −m² (p'_a + p'_b)/ρ² dW/dr, p' = p_ISPH − p_o (the engine's gauge).  It is
-      isotropic in the bulk but not in the surface layer, where p' ≈ −P_v ≫ σ/R.
+    * ``pressure``: the SPH pressure force written as a pair force,
+      f_ab = −m² (p'_a L_a + p'_b L_b)/ρ² ∇_aW_ab, p' = p_ISPH − p_o (the engine's gauge),
+      L = I for ``symmetric`` (Eq. 3) and L = M⁻¹ for ``renormalised``
+      (:func:`isph.forces.renormalisation`).  The symmetric form is isotropic in the bulk
+      but not in the surface layer, where p' ≈ −P_v ≫ σ/R; the renormalised form's
+      virial is −Σ V p' I, isotropic, so its σ vanishes up to the det-threshold fallback.
 
     x : (N, d) liquid positions, last axis normal to the slab;  p_gauge : (N,) p_ISPH − p_o
     period : x-period (and y in 3D) [m];  der : :class:`isph.setup.Derived`.
@@ -407,10 +411,28 @@ def slab_surface_tension(x, p_gauge, period, der):
     alpha = 7.0 / (4.0 * np.pi * h * h) if d == 2 else 21.0 / (16.0 * np.pi * h ** 3)
     dW = np.where(q < 2.0, -5.0 * alpha * q * (1.0 - 0.5 * q) ** 3 / h, 0.0)
     f_pair = pair_force_array(r, h, der.s_ll)
-    f_p = -der.m * der.m * (p_gauge[ij[:, 0]] + p_gauge[ij[:, 1]]) / der.rho ** 2 * dW
     area = 2.0 * period ** (d - 1)
-    return {"pair": float(np.sum(f_pair * aniso) / area),
-            "pressure": float(np.sum(f_p * aniso) / area)}
+    out = {"pair": float(np.sum(f_pair * aniso) / area)}
+    grad = (dW / r)[:, None] * dv  # ∇_aW_ab
+    if pressure_gradient == "renormalised":
+        n = len(xw)
+        M = np.zeros((n, d, d))
+        outer = -der.V * (dW / r)[:, None, None] * dv[:, :, None] * dv[:, None, :]
+        np.add.at(M, ij[:, 0], outer)
+        np.add.at(M, ij[:, 1], outer)
+        det = np.linalg.det(M)
+        L = np.broadcast_to(np.eye(d), M.shape).copy()
+        ok = det >= 0.05
+        L[ok] = np.linalg.inv(M[ok])
+        ga = np.einsum("pij,pj->pi", L[ij[:, 0]], grad)
+        gb = np.einsum("pij,pj->pi", L[ij[:, 1]], grad)
+        f = -der.m ** 2 / der.rho ** 2 * (p_gauge[ij[:, 0], None] * ga
+                                          + p_gauge[ij[:, 1], None] * gb)
+    else:
+        f = -der.m ** 2 / der.rho ** 2 * (p_gauge[ij[:, 0]] + p_gauge[ij[:, 1]])[:, None] * grad
+    s = dv[:, -1] * f[:, -1] - np.sum(dv[:, :-1] * f[:, :-1], axis=1) / (d - 1)
+    out["pressure"] = float(np.sum(s) / area)
+    return out
 
 
 def measure_laplace(path, radius_fraction=0.5):
@@ -478,7 +500,8 @@ def measure_laplace(path, radius_fraction=0.5):
         _, setup = build(cfg)
         fr = frames[-1]
         f = _fluid(fr)
-        st = slab_surface_tension(fr.x[f], fr.p_raw[f] - p_o, float(setup.box.lengths[0]), der)
+        st = slab_surface_tension(fr.x[f], fr.p_raw[f] - p_o, float(setup.box.lengths[0]), der,
+                                  cfg["numerics.pressure_gradient"])
         out.update({"sigma_pair": st["pair"], "sigma_pressure": st["pressure"],
                     "sigma_mechanical": st["pair"] + st["pressure"]})
     out.update(measure_status(path))

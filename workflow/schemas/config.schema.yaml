@@ -42,6 +42,7 @@ properties:
   stability: {$ref: "#/$defs/study"}
   free_surface_ellipse: {$ref: "#/$defs/study"}
   free_surface_drop: {$ref: "#/$defs/study"}
+  pressure_gradient: {$ref: "#/$defs/study"}
 
   # other engineers' studies: validated by workflow/rules/<name>.smk itself
   bridge:
