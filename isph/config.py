@@ -16,7 +16,28 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
+import re
+
 import yaml
+
+
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that also reads ``2e-6`` / ``1E5`` as floats (YAML 1.2 style; PyYAML's
+    YAML 1.1 rule needs a dot, ``2.0e-6``, and would hand the engine the string '2e-6')."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?(?:[eE][-+]?[0-9]+)
+                |[-+]?\.[0-9_]+(?:[eE][-+][0-9]+)?
+                |[-+]?\.(?:inf|Inf|INF)
+                |\.(?:nan|NaN|NAN))$""", re.X),
+    list("-+0123456789."))
+
+
+def yaml_load(text_or_stream):
+    """``yaml.load`` with :class:`_Loader` (safe; numbers like 2e-6 are floats)."""
+    return yaml.load(text_or_stream, Loader=_Loader)
 
 
 class ConfigError(ValueError):
@@ -195,7 +216,7 @@ def parse_set(items):
         if not k:
             raise ConfigError(f"--set expects KEY=VALUE, got {it!r}")
         try:
-            out[k] = yaml.safe_load(v) if v.strip() else None
+            out[k] = yaml_load(v) if v.strip() else None
         except yaml.YAMLError as e:
             raise ConfigError(f"--set {k}: cannot parse value {v!r}: {e}") from None
     return out
@@ -281,7 +302,7 @@ def load(path, overrides: dict | None = None) -> Config:
     """Load a scene YAML (safe loader) and resolve it."""
     try:
         with open(path) as fh:
-            raw = yaml.safe_load(fh)
+            raw = yaml_load(fh)
     except FileNotFoundError:
         raise ConfigError(f"scene file not found: {path}") from None
     except yaml.YAMLError as e:

@@ -37,7 +37,7 @@ import numpy as np
 
 from . import forces, neighbors
 from .io import Frame
-from .kinds import FLUID, SOLID
+from .kinds import FLUID
 from .pressure import PPE, PressureSolveError
 
 PHASES = ("neighbours", "forces", "ppe_assemble", "ppe_solve", "integrate", "output")
@@ -122,7 +122,9 @@ class Simulation:
         self.lengths = self.box.lengths
         self.kind = setup.kind
         self.nf = int(np.sum(setup.kind == FLUID))
-        self.need_row = (setup.kind == FLUID) | (setup.kind == SOLID)
+        # rows for fluid only: every pair term is evaluated from the fluid row (fluid
+        # indices come first), so wall and solid rows (solid–solid pairs) are never read
+        self.need_row = setup.kind == FLUID
         self.cut = 2.0 * der.h
         # keeps its buffers; rows split at nf so the PPE reuses the list's columns
         self.nsearch = neighbors.NeighborSearch(self.box, self.cut, nsplit=self.nf)

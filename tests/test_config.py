@@ -83,3 +83,12 @@ def test_yaml_safe_loader(tmp_path):
     scene.write_text("scene: !!python/object/apply:os.system ['echo hacked']\n")
     with pytest.raises(config.ConfigError, match="YAML"):
         config.load(scene)
+
+
+def test_exponent_floats_without_a_dot_are_numbers():
+    """`--set numerics.dx=2e-6` (and `dx: 2e-6` in a scene file) is the float 2e-6, not
+    the string '2e-6' (PyYAML's YAML 1.1 float rule wants a dot)."""
+    over = config.parse_set(["numerics.dx=2e-6", "fluid.sigma=7E-2"])
+    assert over == {"numerics.dx": 2e-6, "fluid.sigma": 0.07}
+    cfg = config.resolve({"scene": "elliptical_drop"}, over)
+    assert cfg["numerics.dx"] == 2e-6
