@@ -331,5 +331,15 @@ pressure_gradient:             # paper's symmetric pressure force vs the renorma
 
 # ------------------------------------------------- other engineers' studies
 # (bridge.smk, splash.smk validate their own sections; defaults live in their files)
-bridge: {}
+bridge:
+  searches:
+    # a verified search at dx = 2 um (the quick suite's `quick` search assumes its
+    # bracket ends) for the resolution study, and the contact-angle sweep beside it
+    dx2.0: {dx: 2.0e-6, v_min: 0.05}
+    dx2.0_theta60: {dx: 2.0e-6, v_min: 0.05, set: {wall.contact_angle_deg: 60.0}}
+    dx2.0_theta120: {dx: 2.0e-6, v_min: 0.05, set: {wall.contact_angle_deg: 120.0}}
+    dx1.0: {dx: 1.0e-6, bracket: [0.5, 1.5], runtime: 600, mem_mb: 4000}
+  # resolution study on 2 cores: dx = 2, 1.5, 1 um (the paper's 0.75 um is `dx0.75`:
+  # set convergence.searches to [search, dx1.0, dx0.75] on a cluster)
+  convergence: {searches: [dx2.0, search, dx1.0]}
 splash: {}

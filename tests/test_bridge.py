@@ -19,7 +19,7 @@ from isph import config
 from isph.io import read_frames
 from isph.kinds import FLUID, SOLID
 from isph.measure.bridge import (_Rules, bracket_of, bridge_state, measure_bridge,
-                                 next_round, richardson)
+                                 next_round, richardson, richardson_interval)
 from isph.rigid import solid_sphere
 from isph.run import build, run
 from isph.scenes.liquid_bridge import (cap_particles, drop_volume, ennis_critical_velocity,
@@ -248,3 +248,16 @@ def test_workflow_dry_run():
     for rule in ("bridge_run", "bridge_measure", "bridge_round", "bridge_table",
                  "bridge_figures"):
         assert rule in p.stdout
+
+
+def test_richardson_interval_contains_the_limit():
+    """Brackets around f = 2 + 3 dx²: the interval of the limit contains 2 and the
+    mid-point estimate; narrower brackets give a narrower interval."""
+    dx = np.array([2.0, 1.5, 1.0])
+    f = 2.0 + 3.0 * dx ** 2
+    wide = richardson_interval(dx, f - 0.2, f + 0.2)
+    tight = richardson_interval(dx, f - 0.02, f + 0.02)
+    assert wide[0] <= 2.0 <= wide[1]
+    assert tight[0] <= 2.0 <= tight[1]
+    assert tight[1] - tight[0] < wide[1] - wide[0]
+    assert tight[2] <= 2.0 <= tight[3]

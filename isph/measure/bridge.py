@@ -392,6 +392,26 @@ def next_round(results, k, tolerance, expand=2.0, v_min=0.0, v_max=math.inf):
     return vs, lo, hi, False
 
 
+def richardson_interval(dx, lo, hi):
+    """Range of the Richardson limit over the search brackets: :func:`richardson` at every
+    corner of the box [lo_i, hi_i]³ (and at the mid-points); returns (f0_min, f0_max,
+    p_min, p_max) over the corners that converge monotonically (nan if none).  An honest
+    error bar for v_c(dx → 0) when each v_c is only known to a bracket."""
+    import itertools
+    lo = np.asarray(lo, dtype=float)
+    hi = np.asarray(hi, dtype=float)
+    f0s, ps = [], []
+    for pick in itertools.product((0, 1, 2), repeat=len(lo)):
+        vals = [(lo[i], 0.5 * (lo[i] + hi[i]), hi[i])[k] for i, k in enumerate(pick)]
+        f0, p = richardson(dx, vals)
+        if np.isfinite(f0):
+            f0s.append(f0)
+            ps.append(p)
+    if not f0s:
+        return math.nan, math.nan, math.nan, math.nan
+    return float(min(f0s)), float(max(f0s)), float(min(ps)), float(max(ps))
+
+
 def richardson(dx, values):
     """Richardson extrapolation of values(dx) → dx = 0 from three resolutions.
 

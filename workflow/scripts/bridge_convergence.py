@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from isph.measure.bridge import richardson  # noqa: E402
+from isph.measure.bridge import richardson, richardson_interval  # noqa: E402
 
 sm = snakemake  # noqa: F821
 rows = []
@@ -18,10 +18,17 @@ for f in sm.input.brackets:
         rows.append(json.load(fh))
 tab = pd.DataFrame(rows).sort_values("dx", ascending=False)
 v0, p = richardson(tab["dx"].values, tab["v_c"].values)
+# error bar: the limit over every combination of bracket ends / mid-points
+v0_lo, v0_hi, p_lo, p_hi = richardson_interval(tab["dx"].values, tab["lo"].values,
+                                               tab["hi"].values)
 refs = sm.params.references
 res = {"dx": tab["dx"].tolist(), "v_c": tab["v_c"].tolist(), "lo": tab["lo"].tolist(),
-       "hi": tab["hi"].tolist(), "v_c_extrapolated": v0, "order": p, **refs}
-tab.assign(v_c_extrapolated=v0, order=p).to_csv(sm.output.csv, index=False)
+       "hi": tab["hi"].tolist(), "v_c_extrapolated": v0, "order": p,
+       "v_c_extrapolated_lo": v0_lo, "v_c_extrapolated_hi": v0_hi, "order_lo": p_lo,
+       "order_hi": p_hi, **refs}
+tab.assign(v_c_extrapolated=v0, order=p, v_c_extrapolated_lo=v0_lo,
+           v_c_extrapolated_hi=v0_hi, order_lo=p_lo, order_hi=p_hi).to_csv(sm.output.csv,
+                                                                            index=False)
 with open(sm.output.json, "w") as fh:
     json.dump(res, fh, indent=1)
 fig, ax = plt.subplots(figsize=(5, 3.6))
@@ -29,7 +36,9 @@ dx = tab["dx"].values * 1e6
 ax.errorbar(dx, tab["v_c"], yerr=[tab["v_c"] - tab["lo"], tab["hi"] - tab["v_c"]], fmt="o",
             capsize=3, label="search bracket")
 if np.isfinite(v0):
-    ax.plot([0], [v0], "k*", ms=10, label=f"Richardson {v0:.2f} m/s (p = {p:.2f})")
+    yerr = ([[v0 - v0_lo], [v0_hi - v0]] if np.isfinite(v0_lo) else None)
+    ax.errorbar([0], [v0], yerr=yerr, fmt="k*", ms=10, capsize=3,
+                label=f"Richardson {v0:.2f} m/s [{v0_lo:.2f}, {v0_hi:.2f}] (p = {p:.2f})")
 for name, v, ls in (("paper", refs["paper"], "-"), ("Kan et al.", refs["kan2015"], "--"),
                     ("Ennis (paper)", refs["ennis_paper"], ":")):
     ax.axhline(v, color="0.4", ls=ls, lw=1, label=f"{name} {v} m/s")
