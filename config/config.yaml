@@ -332,13 +332,20 @@ pressure_gradient:             # paper's symmetric pressure force vs the renorma
 # ------------------------------------------------- other engineers' studies
 # (bridge.smk, splash.smk validate their own sections; defaults live in their files)
 bridge:
+  # one physical start for every resolution: the drop apices 16 um apart (the scene's
+  # default 2h + dx is 7 um at dx = 1 um, where the settling drops overshoot and merge
+  # before the spheres move: a "bridge" that ruptures at 14 us with the spheres 18 um apart)
+  # and 30 us of settling (3 us left the dx = 1 um drops oscillating: their viscous decay
+  # time r^2/(5 nu) is 7 us, and they touched 20 um before contact)
+  set: {output.every: 2.0e-6, geometry.gap: 1.6e-5, initial.settle_time: 3.0e-5}
   searches:
     # a verified search at dx = 2 um (the quick suite's `quick` search assumes its
-    # bracket ends) for the resolution study, and the contact-angle sweep beside it
+    # bracket ends) for the resolution study
     dx2.0: {dx: 2.0e-6, v_min: 0.05}
-    dx2.0_theta60: {dx: 2.0e-6, v_min: 0.05, set: {wall.contact_angle_deg: 60.0}}
-    dx2.0_theta120: {dx: 2.0e-6, v_min: 0.05, set: {wall.contact_angle_deg: 120.0}}
     dx1.0: {dx: 1.0e-6, bracket: [0.5, 1.5], runtime: 600, mem_mb: 4000}
+    # contact-angle sweep at dx = 1.5 um (90 degrees is `search`)
+    search_theta60: {dx: 1.5e-6, v_min: 0.05, set: {wall.contact_angle_deg: 60.0}}
+    search_theta120: {dx: 1.5e-6, v_min: 0.05, set: {wall.contact_angle_deg: 120.0}}
   # resolution study on 2 cores: dx = 2, 1.5, 1 um (the paper's 0.75 um is `dx0.75`:
   # set convergence.searches to [search, dx1.0, dx0.75] on a cluster)
   convergence: {searches: [dx2.0, search, dx1.0]}

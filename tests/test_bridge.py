@@ -110,6 +110,17 @@ def test_outcome_rules():
     assert a.outcome == 0
     a.kin(5.0, 52.0, -0.05)                # recaptured with the bridge intact
     assert a.outcome == 1 and a.t_outcome == 5.0
+    f = _Rules(rupture_hold=1.0, u_tol=0.01)
+    f.kin(0.0, 60.0, -1.0)                 # approaching
+    f.bridge(1.0, True)                    # the drops touch ...
+    for t in (2.0, 3.0, 4.0):
+        f.kin(t, 59.0 - t, -1.0)
+        f.bridge(t, False)                 # ... and unlink again before the collision
+    assert f.outcome == 0                  # not a rupture: the spheres never rebounded
+    f.kin(5.0, 50.0, 0.5)                  # rebound
+    f.bridge(5.0, False)
+    f.bridge(6.5, False)
+    assert f.outcome == 2 and f.t_rupture == 5.0
 
 
 def test_k_section_helpers():

@@ -8,8 +8,10 @@ when one of its particles lies within R + link of the sphere centre; the spheres
 Outcome (the same rules online, in :class:`BridgeMonitor`, which can end a run, and
 offline from the frames in :func:`measure_bridge`):
 
-* ``ruptured`` — a bridge existed and then no component wets both spheres for
-  ``rupture_hold`` [s]; the rupture time is the first check without a bridge;
+* ``ruptured`` — a bridge existed, the spheres rebounded (u > u_tol), and then no
+  component wets both spheres for ``rupture_hold`` [s]; the rupture time is the first
+  check without a bridge.  A break while the spheres still approach (the first touch of
+  the two drops flickers) is not a rupture;
 * ``agglomerated`` — a bridge exists, the spheres have separated (relative normal speed
   u = (v_B − v_A)·n̂ > u_tol) and approach again (u < −u_tol) with the bridge intact;
 * ``undecided`` — a bridge formed but neither happened by the end of the run;
@@ -108,6 +110,11 @@ class _Rules:
             self.t_break, self.n_break_checks = math.nan, 0
             return
         if math.isnan(self.t_bridge):
+            return
+        if math.isnan(self.t_separate):
+            # still approaching: the first touch of the two drops flickers (a few
+            # particles link and unlink) — only a break after the rebound is a rupture
+            self.t_break, self.n_break_checks = math.nan, 0
             return
         if math.isnan(self.t_break):
             self.t_break = t
