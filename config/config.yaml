@@ -342,10 +342,13 @@ bridge:
     # a verified search at dx = 2 um (the quick suite's `quick` search assumes its
     # bracket ends) for the resolution study
     dx2.0: {dx: 2.0e-6, v_min: 0.05}
-    dx1.0: {dx: 1.0e-6, bracket: [0.5, 1.5], runtime: 600, mem_mb: 4000}
+    dx1.0: {dx: 1.0e-6, bracket: [0.1, 0.3], v_min: 0.05, runtime: 600, mem_mb: 4000}
     # contact-angle sweep at dx = 1.5 um (90 degrees is `search`)
     search_theta60: {dx: 1.5e-6, v_min: 0.05, set: {wall.contact_angle_deg: 60.0}}
     search_theta120: {dx: 1.5e-6, v_min: 0.05, set: {wall.contact_angle_deg: 120.0}}
+    # the same search with the renormalised pressure force (effective sigma ~0.85 instead
+    # of ~0.46 of the set value; see README "Status")
+    search_renorm: {dx: 1.5e-6, v_min: 0.05, set: {numerics.pressure_gradient: renormalised}}
   # resolution study on 2 cores: dx = 2, 1.5, 1 um (the paper's 0.75 um is `dx0.75`:
   # set convergence.searches to [search, dx1.0, dx0.75] on a cluster)
   convergence: {searches: [dx2.0, search, dx1.0]}

@@ -4,7 +4,8 @@ Outcomes so far (this round's runs and every earlier round's) give the bracket [
 (isph.measure.bridge.next_round); ``undecided`` runs (no outcome by t_end) count as
 agglomerated (no rupture seen); ``no_bridge`` runs (the drops fell apart) are left out.  With ``verify: false`` round 0 assumes lo agglomerates
 and hi ruptures.  The round is final when hi − lo < tolerance, max_rounds is reached, or the search would
-have to go below v_min (above v_max).
+have to go below v_min (above v_max), or when no run is decided (every run ended
+``no_bridge`` or unstable: the bracket is then empty).
 """
 import json
 import math
@@ -36,8 +37,13 @@ for f in sm.input.runs:
 decided = {float(v): ("agglomerated" if o == "undecided" else o)
            for v, o in {**assumed, **results}.items() if o in ("agglomerated", "ruptured",
                                                               "undecided")}
-nxt, lo, hi, converged = next_round(decided, int(s["k"]), float(s["tolerance"]),
-                                    v_min=float(s["v_min"]), v_max=float(s["v_max"]))
+try:
+    nxt, lo, hi, converged = next_round(decided, int(s["k"]), float(s["tolerance"]),
+                                        v_min=float(s["v_min"]), v_max=float(s["v_max"]))
+except ValueError:
+    # no run decided (every run no_bridge / unstable): the search ends here, reported
+    # with an empty bracket, and the pipeline goes on
+    nxt, lo, hi, converged = [], math.nan, math.nan, False
 nxt = [round(v, 4) for v in nxt if vname(v) not in results]
 final = converged or r + 1 >= int(s["max_rounds"]) or not nxt
 out = {"round": r, "velocities": velocities, "results": results, "assumed": assumed,
