@@ -50,6 +50,7 @@ from . import _numba
 from ._numba import dual, njit, prange
 from .capillary import Q_CUTOFF
 from .kinds import FLUID, SOLID
+from .neighbors import min_image
 
 CHUNKS = 4  # accumulation buffers for problems big enough to run in parallel
 
@@ -182,7 +183,7 @@ def _nonpressure(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu, e
 
 
 def _pressure_acc_impl(x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o, gw, Lm,
-                       out, buf):
+                       renorm, out, buf):
     """out[i] = a^p_i for fluid i; force on SOLID particle i (N); else 0."""
     n, d = x.shape
     nchunk = buf.shape[0]
@@ -226,21 +227,27 @@ def _pressure_acc_impl(x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o,
                     if d == 3:
                         gd -= gw[j, 2] * dx2
                     pj = pi + rho * gd
-                # −m/ρ² (p_i L_i + p_j L_j) ∇_iW_ij, L = I for walls and solids
-                ci = -m * pi / (rho * rho) * fr
-                cj = -m * pj / (rho * rho) * fr
-                t0 = ci * (Li[0, 0] * dx0 + Li[0, 1] * dx1 + Li[0, 2] * dx2)
-                t1 = ci * (Li[1, 0] * dx0 + Li[1, 1] * dx1 + Li[1, 2] * dx2)
-                t2 = ci * (Li[2, 0] * dx0 + Li[2, 1] * dx1 + Li[2, 2] * dx2)
-                if kj == FLUID:
-                    Lj = Lm[j]
-                    t0 += cj * (Lj[0, 0] * dx0 + Lj[0, 1] * dx1 + Lj[0, 2] * dx2)
-                    t1 += cj * (Lj[1, 0] * dx0 + Lj[1, 1] * dx1 + Lj[1, 2] * dx2)
-                    t2 += cj * (Lj[2, 0] * dx0 + Lj[2, 1] * dx1 + Lj[2, 2] * dx2)
+                if not renorm:
+                    coef = -m * (pi + pj) / (rho * rho) * fr
+                    t0 = coef * dx0
+                    t1 = coef * dx1
+                    t2 = coef * dx2
                 else:
-                    t0 += cj * dx0
-                    t1 += cj * dx1
-                    t2 += cj * dx2
+                    # −m/ρ² (p_i L_i + p_j L_j) ∇_iW_ij, L = I for walls and solids
+                    ci = -m * pi / (rho * rho) * fr
+                    cj = -m * pj / (rho * rho) * fr
+                    t0 = ci * (Li[0, 0] * dx0 + Li[0, 1] * dx1 + Li[0, 2] * dx2)
+                    t1 = ci * (Li[1, 0] * dx0 + Li[1, 1] * dx1 + Li[1, 2] * dx2)
+                    t2 = ci * (Li[2, 0] * dx0 + Li[2, 1] * dx1 + Li[2, 2] * dx2)
+                    if kj == FLUID:
+                        Lj = Lm[j]
+                        t0 += cj * (Lj[0, 0] * dx0 + Lj[0, 1] * dx1 + Lj[0, 2] * dx2)
+                        t1 += cj * (Lj[1, 0] * dx0 + Lj[1, 1] * dx1 + Lj[1, 2] * dx2)
+                        t2 += cj * (Lj[2, 0] * dx0 + Lj[2, 1] * dx1 + Lj[2, 2] * dx2)
+                    else:
+                        t0 += cj * dx0
+                        t1 += cj * dx1
+                        t2 += cj * dx2
                 acc0 += t0
                 acc1 += t1
                 acc2 += t2
@@ -268,14 +275,15 @@ def _pressure_acc_impl(x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o,
 _PRESSURE_ACC = dual(_pressure_acc_impl)
 
 
-def _pressure_acc(x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o, gw, Lm, out):
+def _pressure_acc(x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o, gw, Lm, out,
+                  renorm=True):
     """Pressure accelerations (see module docstring) into ``out`` (N, d).
-    ``Lm`` (nf, 3, 3): per-fluid-particle gradient correction (identity: the paper's
-    symmetric form; :func:`renormalisation` for the renormalised form)."""
+    ``Lm`` (nf, 3, 3): per-fluid-particle gradient correction (:func:`renormalisation`);
+    ``renorm=False``: the paper's symmetric form, ``Lm`` not read."""
     nnz = indptr[nf]
     buf = np.empty((_chunks(nnz), x.shape[0], 3))
     _PRESSURE_ACC(nnz // 2, x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o, gw,
-                  Lm, out, buf)
+                  Lm, bool(renorm), out, buf)
 
 
 def _renorm_impl(x, nf, indptr, indices, lengths, h, V, det_min, Lm):
@@ -297,15 +305,9 @@ def _renorm_impl(x, nf, indptr, indices, lengths, h, V, det_min, Lm):
         xi2 = x[i, 2] if d == 3 else 0.0
         for k in range(indptr[i], indptr[i + 1]):
             j = indices[k]
-            dx0 = xi0 - x[j, 0]
-            dx1 = xi1 - x[j, 1]
-            dx2 = xi2 - x[j, 2] if d == 3 else 0.0
-            if L0 > 0.0:
-                dx0 -= L0 * math.floor(dx0 / L0 + 0.5)
-            if L1 > 0.0:
-                dx1 -= L1 * math.floor(dx1 / L1 + 0.5)
-            if L2 > 0.0:
-                dx2 -= L2 * math.floor(dx2 / L2 + 0.5)
+            dx0 = min_image(xi0 - x[j, 0], L0)
+            dx1 = min_image(xi1 - x[j, 1], L1)
+            dx2 = min_image(xi2 - x[j, 2], L2) if d == 3 else 0.0
             r = math.sqrt(dx0 * dx0 + dx1 * dx1 + dx2 * dx2)
             c = -V * kernels.dw_over_r(r, h, d)
             m00 += c * dx0 * dx0

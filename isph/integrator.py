@@ -183,12 +183,11 @@ class Simulation:
         st, d = self.state, self.der
         out = np.empty_like(st.x)
         if self.renormalise:
-            Lm = forces.renormalisation(st.x, self.nf, self.indptr, self.indices,
-                                        self.lengths, d.h, d.V, out=self._Lm)
-        else:
-            Lm = self._Lm
+            forces.renormalisation(st.x, self.nf, self.indptr, self.indices, self.lengths,
+                                   d.h, d.V, out=self._Lm)
         forces._pressure_acc(st.x, p, st.kind, self.nf, self.indptr, self.indices,
-                             self.lengths, d.h, d.m, d.rho, self.p_o, self.gw, Lm, out)
+                             self.lengths, d.h, d.m, d.rho, self.p_o, self.gw, self._Lm, out,
+                             renorm=self.renormalise)
         return out
 
     def _initial_forces(self):

@@ -181,7 +181,7 @@ def test_symmetric_force_kernels_match_row_references(dim, periodic):
                                          s_ll, s_ls, g, out, buf)
             assert np.abs(out - ref).max() < 1e-12 * np.abs(ref).max()
             forces._PRESSURE_ACC[variant](x, p, kind, nf, ip, ind, L, h, m, rho, 3.0, gw,
-                                          Lm, out, buf)
+                                          Lm, False, out, buf)
             assert np.abs(out - refp).max() < 1e-12 * np.abs(refp).max()
 
 
