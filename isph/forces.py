@@ -126,15 +126,9 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
                 if j < i:
                     continue  # evaluated from row j
                 kj = kind[j]
-                dx0 = xi0 - x[j, 0]
-                dx1 = xi1 - x[j, 1]
-                dx2 = xi2 - x[j, 2] if d == 3 else 0.0
-                if L0 > 0.0:
-                    dx0 -= L0 * math.floor(dx0 / L0 + 0.5)
-                if L1 > 0.0:
-                    dx1 -= L1 * math.floor(dx1 / L1 + 0.5)
-                if L2 > 0.0:
-                    dx2 -= L2 * math.floor(dx2 / L2 + 0.5)
+                dx0 = min_image(xi0 - x[j, 0], L0)
+                dx1 = min_image(xi1 - x[j, 1], L1)
+                dx2 = min_image(xi2 - x[j, 2], L2) if d == 3 else 0.0
                 r2 = dx0 * dx0 + dx1 * dx1 + dx2 * dx2
                 r = math.sqrt(r2)
                 fr = kernels.dw_over_r(r, h, d)
@@ -208,15 +202,9 @@ def _pressure_acc_impl(x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o,
                 if j < i:
                     continue
                 kj = kind[j]
-                dx0 = xi0 - x[j, 0]
-                dx1 = xi1 - x[j, 1]
-                dx2 = xi2 - x[j, 2] if d == 3 else 0.0
-                if L0 > 0.0:
-                    dx0 -= L0 * math.floor(dx0 / L0 + 0.5)
-                if L1 > 0.0:
-                    dx1 -= L1 * math.floor(dx1 / L1 + 0.5)
-                if L2 > 0.0:
-                    dx2 -= L2 * math.floor(dx2 / L2 + 0.5)
+                dx0 = min_image(xi0 - x[j, 0], L0)
+                dx1 = min_image(xi1 - x[j, 1], L1)
+                dx2 = min_image(xi2 - x[j, 2], L2) if d == 3 else 0.0
                 r2 = dx0 * dx0 + dx1 * dx1 + dx2 * dx2
                 fr = kernels.dw_over_r(math.sqrt(r2), h, d)
                 if kj == FLUID:

@@ -42,6 +42,7 @@ import numpy as np
 
 from . import kernels
 from ._numba import dual, njit, prange
+from .neighbors import min_image
 
 MODES = {"nair_tomar": 0, "none": 1, "heuristic": 2}
 
@@ -136,9 +137,7 @@ def _assemble_impl(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, 
                 j = indices[k]
                 r2 = 0.0
                 for a in range(d):
-                    dx = x[i, a] - x[j, a]
-                    if lengths[a] > 0.0:
-                        dx -= lengths[a] * math.floor(dx / lengths[a] + 0.5)
+                    dx = min_image(x[i, a] - x[j, a], lengths[a])
                     r2 += dx * dx
                 s += kernels.w(math.sqrt(r2), h, d)
             flagged[i] = V * s < threshold * ksum_full
@@ -165,15 +164,9 @@ def _assemble_impl(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, 
                 j = indices[k]
                 if j < i:
                     continue  # fluid pair evaluated from row j
-                dx0 = xi0 - x[j, 0]
-                dx1 = xi1 - x[j, 1]
-                dx2 = xi2 - x[j, 2] if d == 3 else 0.0
-                if L0 > 0.0:
-                    dx0 -= L0 * math.floor(dx0 / L0 + 0.5)
-                if L1 > 0.0:
-                    dx1 -= L1 * math.floor(dx1 / L1 + 0.5)
-                if L2 > 0.0:
-                    dx2 -= L2 * math.floor(dx2 / L2 + 0.5)
+                dx0 = min_image(xi0 - x[j, 0], L0)
+                dx1 = min_image(xi1 - x[j, 1], L1)
+                dx2 = min_image(xi2 - x[j, 2], L2) if d == 3 else 0.0
                 r2 = dx0 * dx0 + dx1 * dx1 + dx2 * dx2
                 r = math.sqrt(r2)
                 fr = kernels.dw_over_r(r, h, d)
