@@ -415,15 +415,18 @@ def slab_surface_tension(x, p_gauge, period, der, pressure_gradient="symmetric")
     out = {"pair": float(np.sum(f_pair * aniso) / area)}
     grad = (dW / r)[:, None] * dv  # ∇_aW_ab
     if pressure_gradient == "renormalised":
+        from ..forces import renormalisation
+        # the engine's L = M⁻¹ over a CSR list of the same pairs (both directions)
         n = len(xw)
-        M = np.zeros((n, d, d))
-        outer = -der.V * (dW / r)[:, None, None] * dv[:, :, None] * dv[:, None, :]
-        np.add.at(M, ij[:, 0], outer)
-        np.add.at(M, ij[:, 1], outer)
-        det = np.linalg.det(M)
-        L = np.broadcast_to(np.eye(d), M.shape).copy()
-        ok = det >= 0.05
-        L[ok] = np.linalg.inv(M[ok])
+        rows = np.concatenate([ij[:, 0], ij[:, 1]])
+        cols = np.concatenate([ij[:, 1], ij[:, 0]])
+        order = np.argsort(rows, kind="stable")
+        indptr = np.zeros(n + 1, dtype=np.int64)
+        np.cumsum(np.bincount(rows, minlength=n), out=indptr[1:])
+        lengths = np.zeros(3)
+        lengths[:d - 1] = period
+        L = renormalisation(np.ascontiguousarray(xw), n, indptr,
+                            cols[order].astype(np.int32), lengths, h, der.V)[:, :d, :d]
         ga = np.einsum("pij,pj->pi", L[ij[:, 0]], grad)
         gb = np.einsum("pij,pj->pi", L[ij[:, 1]], grad)
         f = -der.m ** 2 / der.rho ** 2 * (p_gauge[ij[:, 0], None] * ga
