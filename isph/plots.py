@@ -679,7 +679,7 @@ def fig_pressure_gradient(df):
         for res in sorted(d["resolution"].unique()):
             sel = (d["numerics.pressure_gradient"] == form) & (d["resolution"] == res)
             s = d[sel].sort_values("numerics.h_ratio")
-            s = s[np.isfinite(pd_float(s["measured"]))]
+            s = s[np.isfinite(_floats(s["measured"]))]
             if s.empty:
                 continue
             lab = f"{form}" + (f", A/Δx = {res:g}" if res else "")
@@ -700,9 +700,3 @@ def fig_pressure_gradient(df):
     axe.set_title("(b) period error")
     fig.tight_layout()
     return fig
-
-
-def pd_float(s):
-    """A column as float64 (None/strings -> NaN)."""
-    return np.array([float(v) if v is not None and v == v and v != "" else np.nan
-                     for v in s], dtype=float)

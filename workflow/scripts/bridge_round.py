@@ -37,10 +37,10 @@ for f in sm.input.runs:
 decided = {float(v): ("agglomerated" if o == "undecided" else o)
            for v, o in {**assumed, **results}.items() if o in ("agglomerated", "ruptured",
                                                               "undecided")}
-try:
+if decided:
     nxt, lo, hi, converged = next_round(decided, int(s["k"]), float(s["tolerance"]),
                                         v_min=float(s["v_min"]), v_max=float(s["v_max"]))
-except ValueError:
+else:
     # no run decided (every run no_bridge / unstable): the search ends here, reported
     # with an empty bracket, and the pipeline goes on
     nxt, lo, hi, converged = [], math.nan, math.nan, False
