@@ -193,7 +193,7 @@ def _pressure_acc_impl(x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o,
             xi1 = x[i, 1]
             xi2 = x[i, 2] if d == 3 else 0.0
             pi = p[i] - p_o
-            Li = Lm[i]
+            Li = Lm[i] if renorm else Lm[0]
             acc0 = 0.0
             acc1 = 0.0
             acc2 = 0.0
@@ -267,7 +267,7 @@ def _pressure_acc(x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o, gw, 
                   renorm=True):
     """Pressure accelerations (see module docstring) into ``out`` (N, d).
     ``Lm`` (nf, 3, 3): per-fluid-particle gradient correction (:func:`renormalisation`);
-    ``renorm=False``: the paper's symmetric form, ``Lm`` not read."""
+    ``renorm=False``: the paper's symmetric form, ``Lm`` not read (it may be (1, 3, 3))."""
     nnz = indptr[nf]
     buf = np.empty((_chunks(nnz), x.shape[0], 3))
     _PRESSURE_ACC(nnz // 2, x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o, gw,

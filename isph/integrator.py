@@ -136,7 +136,9 @@ class Simulation:
                        clip=cfg["numerics.kappa_clip"])
         self.p_o = cfg["numerics.p_ambient"]
         self.renormalise = cfg["numerics.pressure_gradient"] == "renormalised"
-        self._Lm = forces.identity_correction(self.nf)
+        # L = M⁻¹ per fluid particle, only where it is used (72 B a particle)
+        self._Lm = (np.empty((self.nf, 3, 3)) if self.renormalise
+                    else forces.identity_correction(1))
         self.bodies = setup.bodies
         self.timings = Timings()
         self.log = {k: [] for k in ("step", "t", "dt", "ppe_iterations", "ppe_residual",
