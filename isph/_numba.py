@@ -16,6 +16,7 @@ thread count), so this choice changes only the speed.  ``FORCE`` ("serial",
 "parallel" or None) overrides it (benchmarks).
 """
 import time
+import types
 
 import numba
 
@@ -38,6 +39,26 @@ def pnjit(*args, **kw):
 
 prange = numba.prange
 
+def _renamed(fn, suffix):
+    """``fn`` under its own qualname (``qualname + suffix``), so that each compiled
+    variant has its own on-disk cache entry.
+
+    Numba's on-disk cache names its files after the qualname and first line, and its
+    index key (signature, CPU, bytecode) does not include ``parallel``: two
+    ``cache=True`` dispatchers of one function share one entry, and whichever variant
+    compiled first is what both load, in this process and every later one.  Until
+    these copies existed, every "parallel" kernel of isph ran the serial code or the
+    other way round (1 → 2 threads: 1.03× per step).  Both variants are renamed, so
+    that cache files written before the fix (under the plain qualname) are never
+    read.  tests/test_numba_cache.py guards it."""
+    g = types.FunctionType(fn.__code__, fn.__globals__, fn.__name__ + suffix,
+                           fn.__defaults__, fn.__closure__)
+    g.__qualname__ = fn.__qualname__ + suffix
+    g.__module__ = fn.__module__
+    g.__doc__ = fn.__doc__
+    g.__kwdefaults__ = fn.__kwdefaults__
+    return g
+
 
 PROBE_EVERY = 16  # calls between re-tries of the currently slower variant
 FORCE = None      # "serial" | "parallel" | None (adaptive)
@@ -49,7 +70,8 @@ class Dual:
     ``d[0]``, ``d[1]``: the serial and parallel dispatchers."""
 
     def __init__(self, fn):
-        self.variants = (njit(fn), pnjit(fn))
+        self.variants = (njit(_renamed(fn, "__serial")),
+                         pnjit(_renamed(fn, "__parallel")))
         self.cost = [None, None]  # seconds per unit of work (exponential average)
         self.calls = 0
         self.__doc__ = fn.__doc__

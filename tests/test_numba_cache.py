@@ -1,0 +1,48 @@
+"""The parallel variant of a Dual kernel must run in parallel, also when it is loaded
+from numba's on-disk cache after the serial one (numba's cache key ignores
+``parallel=True``; see isph._numba._renamed)."""
+import os
+import subprocess
+import sys
+import textwrap
+
+import numba
+import pytest
+
+MODULE = textwrap.dedent('''
+    import numba
+    import numpy as np
+    from isph._numba import dual, prange
+
+    def _ids_impl(out):
+        for i in prange(out.shape[0]):
+            out[i] = numba.get_thread_id()
+
+    IDS = dual(_ids_impl)
+''')
+
+SCRIPT = textwrap.dedent('''
+    import numba, numpy as np
+    import dualmod
+    numba.set_num_threads(2)
+    a, b = np.zeros(4096, np.int64), np.zeros(4096, np.int64)
+    dualmod.IDS[0](a)          # serial compiled (or loaded) first
+    dualmod.IDS[1](b)
+    print("RESULT", int(a.max()), int(b.max()))
+''')
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two threads")
+def test_parallel_variant_survives_the_cache(tmp_path):
+    (tmp_path / "dualmod.py").write_text(MODULE)
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"),
+               PYTHONPATH=os.pathsep.join([str(tmp_path)] + sys.path))
+    for attempt in ("compiled", "from cache"):
+        r = subprocess.run([sys.executable, "-c", SCRIPT], env=env, cwd=tmp_path,
+                           capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0, r.stderr
+        line = [ln for ln in r.stdout.splitlines() if ln.startswith("RESULT")][0]
+        serial_max, parallel_max = map(int, line.split()[1:])
+        assert serial_max == 0, attempt
+        assert parallel_max >= 1, f"parallel variant ran on one thread ({attempt})"
+    assert len(list((tmp_path / "cache").rglob("*.nbi"))) == 2
