@@ -10,7 +10,11 @@ a scheduler time slice (milliseconds) on a busy one, which is more than a whole 
 a small problem: so below ``PARALLEL_MIN_WORK`` pairs (or matrix entries), or on one
 thread, the serial variant runs; above it a :class:`Dual` times its calls and runs the
 variant that has been faster per unit of work lately (an exponential average, the other
-variant re-tried every ``PROBE_EVERY`` calls).  Every dual kernel computes the same
+variant re-tried every ``PROBE_EVERY`` calls).  The averages are kept per problem size
+(work rounded to a power of two) and thread count: a thread wake-up is a fixed cost, so
+a cost per unit of work learnt on a small problem (a warm-up, a tiny test scene) says
+nothing about a large one — with one shared average, the warm-up left the parallel
+variants looking 3–25× slower per pair and a 50,000-particle 3D drop never ran them.  Every dual kernel computes the same
 bits in both variants (sums run over chunks fixed by the problem size, never by the
 thread count), so this choice changes only the speed.  ``FORCE`` ("serial",
 "parallel" or None) overrides it (benchmarks).
@@ -72,7 +76,7 @@ class Dual:
     def __init__(self, fn):
         self.variants = (njit(_renamed(fn, "__serial")),
                          pnjit(_renamed(fn, "__parallel")))
-        self.cost = [None, None]  # seconds per unit of work (exponential average)
+        self.costs = {}  # (log2 work, threads) -> [serial, parallel] s per unit of work
         self.calls = 0
         self.__doc__ = fn.__doc__
         self.__name__ = fn.__name__
@@ -90,11 +94,24 @@ class Dual:
         if work < thr or numba.get_num_threads() == 1:
             return 0
         self.calls += 1
+        cost = self._cost(work)
         for k in (1, 0):
-            if self.cost[k] is None:
+            if cost[k] is None:
                 return k
-        best = 0 if self.cost[0] <= self.cost[1] else 1
+        best = 0 if cost[0] <= cost[1] else 1
         return 1 - best if self.calls % PROBE_EVERY == 0 else best
+
+    def _cost(self, work):
+        key = (max(int(work), 1).bit_length(), numba.get_num_threads())
+        c = self.costs.get(key)
+        if c is None:
+            c = self.costs[key] = [None, None]
+        return c
+
+    @property
+    def cost(self):
+        """[serial, parallel] seconds per unit of work of the last problem size run."""
+        return self._last if hasattr(self, "_last") else [None, None]
 
     def __call__(self, work, *args, threshold=None, units=None):
         """Run on ``args``; ``work`` (pairs, entries) picks and normalises.  ``units``:
@@ -109,8 +126,9 @@ class Dual:
         dt = time.perf_counter() - t0
         w = max(work, 1) * (units(res) if units is not None else 1)
         c = dt / w
-        old = self.cost[k]
-        self.cost[k] = c if old is None else 0.7 * old + 0.3 * c
+        cost = self._last = self._cost(work)
+        old = cost[k]
+        cost[k] = c if old is None else 0.7 * old + 0.3 * c
         return res
 
 

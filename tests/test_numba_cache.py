@@ -46,3 +46,25 @@ def test_parallel_variant_survives_the_cache(tmp_path):
         assert serial_max == 0, attempt
         assert parallel_max >= 1, f"parallel variant ran on one thread ({attempt})"
     assert len(list((tmp_path / "cache").rglob("*.nbi"))) == 2
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two threads")
+def test_costs_learnt_on_small_problems_do_not_decide_large_ones(monkeypatch):
+    from isph import _numba
+
+    def _noop_impl(out):
+        for i in _numba.prange(out.shape[0]):
+            out[i] = 0.0
+
+    d = _numba.Dual(_noop_impl)
+    monkeypatch.setattr(_numba, "FORCE", None)
+    old = numba.get_num_threads()
+    try:
+        numba.set_num_threads(2)
+        d._cost(10_000)[:] = [1e-9, 1e-6]  # a warm-up: parallel 1000x slower per unit
+        assert d.choose(10_000, threshold=0) == 0
+        assert d.choose(50_000_000, threshold=0) == 1  # untried at this size: try it
+        numba.set_num_threads(1)
+        assert d.choose(50_000_000, threshold=0) == 0  # one thread: always serial
+    finally:
+        numba.set_num_threads(old)
