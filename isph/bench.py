@@ -124,12 +124,16 @@ def _dx_for(case, n_target):
     return (vol / n_target) ** (1.0 / case["dim"])
 
 
+PRECONDITIONER = "jacobi"  # numerics.preconditioner of the benchmarked runs (--preconditioner)
+
+
 def _sim(case, dx, t_end=1.0):
     from . import config
     from .integrator import Simulation
     from .run import build
     over = {"dim": case["dim"], "numerics.dx": dx, "numerics.h_ratio": case["h_ratio"],
-            "numerics.t_end": t_end, "output.every": t_end, "output.progress": False}
+            "numerics.t_end": t_end, "output.every": t_end, "output.progress": False,
+            "numerics.preconditioner": PRECONDITIONER}
     cfg = config.resolve({"scene": case["scene"]}, over)
     der, setup = build(cfg)
     return Simulation(cfg, der, setup)
@@ -194,7 +198,8 @@ def one(case_name, n_target, steps, threads, mode="plain"):
     for _ in range(2):  # neighbour buffers sized, serial/parallel costs learnt
         sim.step(sim.time_step())
     n, nf = len(sim.state.x), sim.nf
-    row = {"case": case_name, "dim": case["dim"], "h_ratio": case["h_ratio"], "N": n,
+    row = {"case": case_name, "preconditioner": PRECONDITIONER, "dim": case["dim"],
+           "h_ratio": case["h_ratio"], "N": n,
            "n_fluid": nf, "neighbours": float(sim.indptr[nf] / nf), "steps": steps,
            "load_avg": os.getloadavg()[0], "setup_s": t_setup}
     if mode == "threads":
@@ -243,7 +248,7 @@ QUICK = {
 
 def _child(case, n, steps, threads, mode):
     cmd = [sys.executable, "-m", "isph.bench", "--child", case, str(n), mode,
-           "--steps", str(steps), "--threads", str(threads)]
+           "--steps", str(steps), "--threads", str(threads), "--preconditioner", PRECONDITIONER]
     r = subprocess.run(cmd, capture_output=True, text=True)
     line = [ln for ln in r.stdout.splitlines() if ln.startswith("ROW ")]
     if r.returncode != 0 or not line:
@@ -352,8 +357,12 @@ def main(argv=None):
     p.add_argument("--threads", type=int, default=os.cpu_count())
     p.add_argument("--steps", type=int, default=5)
     p.add_argument("--max-n", type=int, default=None, help="skip sizes above this N")
+    p.add_argument("--preconditioner", choices=("jacobi", "amg"), default="jacobi",
+                   help="numerics.preconditioner of the PPE (amg: auxiliary-matrix AMG)")
     p.add_argument("--child", nargs=3, metavar=("CASE", "N", "MODE"), help=argparse.SUPPRESS)
     a = p.parse_args(argv)
+    global PRECONDITIONER
+    PRECONDITIONER = a.preconditioner
     if a.child:
         print("ROW " + json.dumps(one(a.child[0], int(a.child[1]), a.steps, a.threads,
                                       a.child[2])))

@@ -101,7 +101,11 @@ CORE: dict[str, Param] = {
     "numerics.kappa_clip": Param(True, "bool", "-", "Nair–Tomar model: drop the p_o coupling of "
                                  "particles whose kernel is overfull (κ − Σc > 0), which keeps the "
                                  "PPE matrix diagonally dominant; false = paper's Eq. 6 as printed"),
-    "numerics.preconditioner": Param("jacobi", "choice", "-", "preconditioner for scipy solvers",
+    "numerics.preconditioner": Param("jacobi", "choice", "-", "PPE preconditioner: jacobi "
+                                     "(default); amg = with solver cg, an AMG V-cycle (pyamg) of "
+                                     "the matrix's nearest-neighbour part (fewer iterations, pays "
+                                     "above ~2e4 fluid particles; see isph/pressure.py), with "
+                                     "scipy solvers AMG of the full matrix; none (scipy solvers)",
                                      choices=("jacobi", "amg", "none")),
     "numerics.max_steps": Param(10_000_000, "int", "-", "hard cap on the number of steps", lo=1),
     # materials
@@ -293,6 +297,14 @@ def resolve(raw: dict, overrides: dict | None = None) -> Config:
         raise ConfigError(f"config key 'gravity' must have {dim} components (dim={dim}), got {g}")
     if values["numerics.dt_max"] is None:
         values["numerics.dt_max"] = values["output.every"]
+    if values["numerics.solver"] == "cg":
+        if values["numerics.preconditioner"] == "none":
+            raise ConfigError("config key 'numerics.preconditioner': 'none' is only available "
+                              "with the scipy solvers (numerics.solver)")
+        if values["numerics.preconditioner"] == "amg" and values["numerics.free_surface"] == "none":
+            raise ConfigError("config key 'numerics.preconditioner': 'amg' with solver cg needs "
+                              "a free surface (numerics.free_surface), the pure-Neumann system "
+                              "is singular")
     if hasattr(scene, "check"):
         scene.check(values)
     return Config(values)

@@ -32,6 +32,18 @@ The system is written as A p = b with A = −L (positive diagonal, negative
 off-diagonals, symmetric for equal particle volumes) and solved with Jacobi-PCG
 (numba, symmetric upper-triangle storage) warm-started from the last pressure, or
 with scipy.
+
+``numerics.preconditioner: amg`` with the numba solver: CG on the same matrix and the
+same parallel mat-vec, preconditioned by one smoothed-aggregation AMG V-cycle (pyamg)
+of an *auxiliary* matrix P — the PPE matrix's nearest-neighbour part.  P keeps the
+pairs closer than ``AUX_RADIUS`` = 1.5 Δx (9 entries a row in 2D, ~19 in 3D, instead of
+~170 / ~800), scales their coefficients by one global factor so that the off-diagonal
+sum equals the full matrix's, and keeps each row's free-surface and wall part
+D_a = A_aa + Σ_b A_ab.  P and A discretise the same operator with the same boundary
+conditions, so they are spectrally equivalent and the iteration count stops growing
+with N; a V-cycle on P costs about one mat-vec with A.  Measured (2D drop, N = 10⁵,
+h/Δx = 3.75): 179 → 22 iterations.  Jacobi stays the default: below ~2·10⁴ fluid
+particles its cheaper iterations win (results/bench/README.md).
 Models: ``nair_tomar`` (above), ``none`` (D = 0; pure Neumann, the mean pressure is
 pinned to p_o), ``heuristic`` (particles with kernel sum below a threshold are set to
 p_o, the approach the paper argues against; kept for comparison).
@@ -367,6 +379,64 @@ def _pcg_impl(diag, hptr, iarr, ibase, hcoef, nf, b, xv, tol, maxiter, project_m
 
 
 _PCG = dual(_pcg_impl)
+
+AUX_RADIUS = 1.5  # pairs kept in the auxiliary AMG matrix: r < AUX_RADIUS Δx
+
+
+def _matvec_impl(diag, hptr, iarr, ibase, hcoef, nf, xin, qbuf, out):
+    """out = A xin (diagonal + symmetric strict upper triangle), chunked like the PCG."""
+    nchunk = qbuf.shape[0]
+    for ch in prange(nchunk):
+        _symv_chunk(ch, nchunk, nf, hptr, iarr, ibase, hcoef, xin, qbuf[ch])
+    for i in prange(nf):
+        s = diag[i] * xin[i]
+        for c in range(nchunk):
+            s += qbuf[c, i]
+        out[i] = s
+
+
+_MATVEC = dual(_matvec_impl)
+
+
+@njit
+def _dot(a, b):
+    """Serial dot product (fixed order: the result does not depend on threads)."""
+    s = 0.0
+    for i in range(a.shape[0]):
+        s += a[i] * b[i]
+    return s
+
+
+@njit
+def _aux_entries(hptr, iarr, ibase, hcoef, nf, thr):
+    """Strict-upper entries of A with |a| ≥ thr (rows, cols, vals) and, per row, the
+    full and the kept off-diagonal sums."""
+    cnt = 0
+    for k in range(hptr[nf]):
+        if abs(hcoef[k]) >= thr:
+            cnt += 1
+    rows = np.empty(cnt, np.int64)
+    cols = np.empty(cnt, np.int64)
+    vals = np.empty(cnt)
+    full = np.zeros(nf)
+    kept = np.zeros(nf)
+    n = 0
+    for i in range(nf):
+        off = ibase[i] - hptr[i]
+        for k in range(hptr[i], hptr[i + 1]):
+            j = iarr[off + k]
+            a = hcoef[k]
+            full[i] += a
+            full[j] += a
+            if abs(a) >= thr:
+                rows[n] = i
+                cols[n] = j
+                vals[n] = a
+                n += 1
+                kept[i] += a
+                kept[j] += a
+    return rows, cols, vals, full, kept
+
 SERIAL_NNZ = 200_000  # below this many matrix entries a serial solve beats thread wake-ups
 CHUNKS = 4            # accumulation chunks above SERIAL_NNZ (fixed: thread-count independent)
 
@@ -390,6 +460,13 @@ class PPE:
                  clip=True):
         if mode not in MODES:
             raise ValueError(f"unknown free-surface model {mode!r}")
+        if solver == "cg" and preconditioner == "none":
+            raise ValueError("numerics.preconditioner 'none' is only available with the scipy "
+                             "solvers (numerics.solver: scipy-cg, scipy-bicgstab, scipy-minres)")
+        if solver == "cg" and preconditioner == "amg" and mode == "none":
+            raise ValueError("numerics.preconditioner 'amg' with numerics.solver 'cg' needs a "
+                             "free surface (numerics.free_surface: nair_tomar or heuristic): "
+                             "the pure-Neumann system is singular")
         self.dim, self.dx, self.h, self.rho, self.eps = dim, dx, h, rho, eps
         self.mode = mode
         self.p_o = float(p_o)
@@ -469,7 +546,9 @@ class PPE:
         if project and nf:
             x -= x.mean()  # solve for the zero-mean deviation; the level is pinned to p_o
         b = self.rhs.copy()
-        if self.solver == "cg":
+        if self.solver == "cg" and self.preconditioner == "amg":
+            x, it, res = self._solve_aux_amg(b, x)
+        elif self.solver == "cg":
             it, res = _pcg(self.diag, self.hptr, self.iarr, self.ibase, self.hcoef, nf, b, x,
                            self.tol, self.maxiter, project)
             if it < 0:
@@ -486,6 +565,73 @@ class PPE:
                 f"PPE did not converge: relative residual {res:.3e} > tol {self.tol:.1e} "
                 f"after {it} iterations ({self.solver})", res, it)
         return x
+
+    def aux_matrix(self):
+        """The auxiliary matrix P of the AMG preconditioner (module docstring), CSR."""
+        import scipy.sparse as sp
+        nf = self.nf
+        # |A_ab| of a fluid pair at distance r: V (2/ρ) |dW/dr| / r · r²/(r² + ε²)
+        r = AUX_RADIUS * self.dx
+        thr = (self.V * (2.0 / self.rho) * abs(kernels.dw_over_r(r, self.h, self.dim))
+               * r * r / (r * r + self.eps ** 2))
+        rows, cols, vals, full, kept = _aux_entries(self.hptr, self.iarr, self.ibase,
+                                                    self.hcoef, nf, thr)
+        ks = kept.sum()
+        c = full.sum() / ks if ks != 0.0 else 1.0
+        dvals = self.diag + full - c * kept
+        U = sp.coo_matrix((c * vals, (rows, cols)), shape=(nf, nf))
+        return (U + U.T + sp.diags(dvals)).tocsr()
+
+    def _solve_aux_amg(self, b, x):
+        """CG on A, preconditioned by an AMG V-cycle of :meth:`aux_matrix`."""
+        import pyamg
+        nf = self.nf
+        bnorm = math.sqrt(_dot(b, b))
+        if bnorm == 0.0:
+            return np.zeros(nf), 0, 0.0
+        nnz = 2 * int(self.hptr[nf])
+        qbuf = np.empty((_chunks(nnz), nf))
+        args = (self.diag, self.hptr, self.iarr, self.ibase, self.hcoef, nf)
+
+        def A(v, out):
+            _MATVEC(nnz, *args, v, qbuf, out, threshold=SERIAL_NNZ)
+            return out
+        q = np.empty(nf)
+        r = b - A(x, q)
+        res = math.sqrt(_dot(r, r)) / bnorm
+        if res < self.tol:
+            return x, 0, res
+        # weighting "local": the prolongation smoother's ω from row sums, not from a
+        # spectral-radius estimate started at a random vector (pyamg's default draws
+        # from numpy's global generator: the hierarchy, and so the bits of every solve,
+        # would differ between runs and a resumed run would not be bitwise)
+        ml = pyamg.smoothed_aggregation_solver(self.aux_matrix(), symmetry="symmetric",
+                                               smooth=("jacobi", {"weighting": "local"}))
+        M = ml.aspreconditioner(cycle="V")
+        z = M @ r
+        p = z.copy()
+        rz = _dot(r, z)
+        it = 0
+        while it < self.maxiter:
+            it += 1
+            A(p, q)
+            pq = _dot(p, q)
+            if not pq > 0.0:
+                raise PressureSolveError(
+                    f"PPE: CG breakdown (matrix not positive definite) after {it} "
+                    f"iterations, relative residual {res:.3e}", res, it)
+            alpha = rz / pq
+            x += alpha * p
+            r -= alpha * q
+            res = math.sqrt(_dot(r, r)) / bnorm
+            if res < self.tol:
+                break
+            z = M @ r
+            rz_new = _dot(r, z)
+            p *= rz_new / rz
+            p += z
+            rz = rz_new
+        return x, it, res
 
     def _solve_scipy(self, b, x0, project):
         import scipy.sparse.linalg as spla

@@ -96,3 +96,47 @@ def test_failed_solve_raises_with_residual():
     with pytest.raises(PressureSolveError, match="residual") as ei:
         ppe.solve(np.zeros(len(x)))
     assert ei.value.residual > ppe.tol and ei.value.iterations == 2
+
+
+@pytest.mark.parametrize("dim, dx", [(2, 0.02), (3, 0.1)])
+def test_aux_amg_solves_the_same_system_in_fewer_iterations(dim, dx):
+    """CG preconditioned by AMG on the nearest-neighbour matrix (numerics.preconditioner:
+    amg) converges to the Jacobi-PCG solution of the *full* matrix.  On a disc of 7,860
+    particles (h/Δx = 3) it needs 3× fewer iterations (measured 80 → 26); in 3D the
+    Jacobi count is small already and AMG does not pay at this size (a ball of 4,224:
+    16 → 25), so there only the solution is checked."""
+    x, ppe = _disc(dim, 1.0, dx, 3.0)
+    ppe.tol = 1e-10
+    ppe.rhs[:] = -1.0 + 0.5 * x[:, 0]
+    p_j = ppe.solve(np.zeros(len(x)))
+    it_j = ppe.last_iterations
+    ppe.preconditioner = "amg"
+    p_a = ppe.solve(np.zeros(len(x)))
+    it_a = ppe.last_iterations
+    assert np.array_equal(ppe.solve(np.zeros(len(x))), p_a)  # deterministic (resume)
+    A = ppe.matrix()
+    assert np.linalg.norm(ppe.rhs - A @ p_a) < 1e-10 * np.linalg.norm(ppe.rhs)
+    assert np.abs(p_a - p_j).max() < 1e-7 * np.abs(p_j).max()
+    if dim == 2:
+        assert it_a < 0.4 * it_j, (it_a, it_j)
+    P = ppe.aux_matrix()  # same boundary part, same off-diagonal total, ≤ 2·9 / 2·27 a row
+    assert abs(P.sum() - A.sum()) < 1e-9 * abs(A.diagonal().sum())
+    assert P.nnz / P.shape[0] < (10 if dim == 2 else 28)
+
+
+def test_aux_amg_failure_raises():
+    x, ppe = _disc(2, 1.0, 0.05, 3.0, preconditioner="amg")
+    ppe.rhs[:] = -1.0
+    ppe.maxiter = 2
+    with pytest.raises(PressureSolveError, match="residual"):
+        ppe.solve(np.zeros(len(x)))
+
+
+@pytest.mark.parametrize("over, match", [
+    ({"numerics.preconditioner": "none"}, "numerics.preconditioner"),
+    ({"numerics.preconditioner": "amg", "numerics.free_surface": "none"}, "numerics.preconditioner"),
+])
+def test_preconditioner_combinations_rejected(over, match):
+    from isph import config
+    with pytest.raises(config.ConfigError, match=match):
+        config.resolve({"scene": "elliptical_drop"}, over)
