@@ -297,6 +297,12 @@ def resolve(raw: dict, overrides: dict | None = None) -> Config:
         raise ConfigError(f"config key 'gravity' must have {dim} components (dim={dim}), got {g}")
     if values["numerics.dt_max"] is None:
         values["numerics.dt_max"] = values["output.every"]
+    if values["numerics.preconditioner"] == "amg":
+        try:
+            import pyamg  # noqa: F401
+        except ImportError:
+            raise ConfigError("config key 'numerics.preconditioner': 'amg' needs pyamg "
+                              "(pip install 'isph[amg]')") from None
     if values["numerics.solver"] == "cg":
         if values["numerics.preconditioner"] == "none":
             raise ConfigError("config key 'numerics.preconditioner': 'none' is only available "

@@ -463,6 +463,12 @@ class PPE:
         if solver == "cg" and preconditioner == "none":
             raise ValueError("numerics.preconditioner 'none' is only available with the scipy "
                              "solvers (numerics.solver: scipy-cg, scipy-bicgstab, scipy-minres)")
+        if preconditioner == "amg":
+            try:
+                import pyamg  # noqa: F401
+            except ImportError:
+                raise ValueError("numerics.preconditioner 'amg' needs pyamg: "
+                                 "pip install 'isph[amg]'") from None
         if solver == "cg" and preconditioner == "amg" and mode == "none":
             raise ValueError("numerics.preconditioner 'amg' with numerics.solver 'cg' needs a "
                              "free surface (numerics.free_surface: nair_tomar or heuristic): "
