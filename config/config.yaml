@@ -32,7 +32,8 @@ scenes_dir: config/scenes
 
 # per-run job defaults (a study may override each)
 defaults:
-  threads: 1          # numba threads per run; two 1-thread runs beat one 2-thread run
+  threads: 1          # numba threads per run; in a sweep, 1-thread runs side by side
+                      # use 2 cores best (2 processes 1.97x, 2 threads 1.5-2.1x)
   mem_mb: 2000        # -> Slurm --mem
   runtime: 30         # minutes -> Slurm -t
 

@@ -18,8 +18,9 @@ DEFAULTS = {
                   "set": {"numerics.dx": 1.3333e-4, "geometry.trough_width": 7.0e-3,
                           "numerics.t_end": 1.0e-3, "output.every": 1.0e-4},
                   "threads": 1, "mem_mb": 1000, "runtime": 20},
+        # one long run: two numba threads (1 -> 2 threads: 2.0x per step at N = 1e4, 3D)
         "preview": {"scene_file": "config/scenes/splash_crown_preview.yaml", "set": {},
-                    "threads": 1, "mem_mb": 2000, "runtime": 180},
+                    "threads": 2, "mem_mb": 2000, "runtime": 180},
         # paper resolution; mem_mb / runtime from results/splash/paper_projection.md
         # (measured projection: 6.5-16 GiB; 1-3 h on 32 dedicated cores, 24 h on one)
         "paper": {"scene_file": "config/scenes/splash_crown.yaml", "set": {},
