@@ -343,7 +343,11 @@ bridge:
     # a verified search at dx = 2 um (the quick suite's `quick` search assumes its
     # bracket ends) for the resolution study
     dx2.0: {dx: 2.0e-6, v_min: 0.05}
-    dx1.0: {dx: 1.0e-6, bracket: [0.1, 0.3], v_min: 0.05, runtime: 600, mem_mb: 4000}
+    # dx = 1 um is not monotone: 0.1 and 0.2 m/s rupture (slow spheres, pulled together
+    # by the bridge, rebound almost elastically), 0.3 agglomerates (session 2), 1.0
+    # ruptures (session 3); the search brackets the upper edge, v_c, from those two
+    dx1.0: {dx: 1.0e-6, bracket: [0.3, 1.0], verify: false, v_min: 0.05, runtime: 600,
+            mem_mb: 4000}
     # contact-angle sweep at dx = 1.5 um (90 degrees is `search`)
     search_theta60: {dx: 1.5e-6, v_min: 0.05, set: {wall.contact_angle_deg: 60.0}}
     search_theta120: {dx: 1.5e-6, v_min: 0.05, set: {wall.contact_angle_deg: 120.0}}

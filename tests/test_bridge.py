@@ -136,8 +136,12 @@ def test_k_section_helpers():
     assert next_round({0.5: "ruptured"}, 2, 0.05)[0] == [0.125, 0.25]
     assert next_round({0.5: "ruptured"}, 2, 0.05, v_min=0.2)[0] == [0.2, 0.25]  # floor
     assert next_round({0.1: "ruptured"}, 2, 0.05, v_min=0.1)[0] == []       # at the floor
+    # not monotone: v_c is the upper edge of the agglomeration region
     assert bracket_of({0.2: "ruptured", 0.3: "agglomerated", 0.1: "agglomerated"}) == \
-        (0.1, 0.2, False)
+        (0.3, math.inf, False)
+    assert bracket_of({0.1: "ruptured", 0.2: "ruptured", 0.3: "agglomerated",
+                       1.0: "ruptured"}) == (0.3, 1.0, False)     # the dx = 1 um map
+    assert bracket_of({0.1: "agglomerated", 0.3: "ruptured"}) == (0.1, 0.3, True)
     with pytest.raises(ValueError):
         next_round({}, 2, 0.05)
 
@@ -272,3 +276,45 @@ def test_richardson_interval_contains_the_limit():
     assert tight[0] <= 2.0 <= tight[1]
     assert tight[1] - tight[0] < wide[1] - wide[0]
     assert tight[2] <= 2.0 <= tight[3]
+
+
+def _round(tmp_path, runs, search=None):
+    """Run workflow/scripts/bridge_round.py on run summaries (round 0, verify)."""
+    import runpy
+    import sys
+    import types
+    scripts = str(REPO / "workflow" / "scripts")
+    if scripts not in sys.path:
+        sys.path.insert(0, scripts)
+    files = []
+    for i, d in enumerate(runs):
+        f = tmp_path / f"run{i}.json"
+        f.write_text(json.dumps({"t_rupture": math.nan, "steps": 1, "t_end": 1.0,
+                                 "min_gap": 0.0, **d}))
+        files.append(str(f))
+    s = {"verify": True, "bracket": [0.1, 0.5], "k": 2, "tolerance": 0.05,
+         "v_min": 0.05, "v_max": 10.0, "max_rounds": 8, **(search or {})}
+    out = tmp_path / "round0.json"
+    sm = types.SimpleNamespace(params=types.SimpleNamespace(search=s),
+                               wildcards=types.SimpleNamespace(r="0"),
+                               input=types.SimpleNamespace(runs=files, prev=[]),
+                               output=types.SimpleNamespace(json=str(out)),
+                               log=[str(tmp_path / "round0.log")])
+    runpy.run_path(str(REPO / "workflow" / "scripts" / "bridge_round.py"),
+                   init_globals={"snakemake": sm})
+    return json.loads(out.read_text())
+
+
+def test_round_leaves_out_an_unstable_undecided_run(tmp_path):
+    """A run that stopped unstable before any outcome is not an agglomeration (it used to
+    count as one: 'undecided' = no rupture seen); one that reached t_end bridged is."""
+    r = _round(tmp_path, [
+        {"approach_velocity": 0.3, "outcome": "agglomerated", "status": "ok"},
+        {"approach_velocity": 0.7, "outcome": "undecided", "status": "unstable"},
+        {"approach_velocity": 1.0, "outcome": "ruptured", "status": "ok"}])
+    assert (r["lo"], r["hi"]) == (0.3, 1.0)
+    r = _round(tmp_path, [
+        {"approach_velocity": 0.3, "outcome": "agglomerated", "status": "ok"},
+        {"approach_velocity": 0.7, "outcome": "undecided", "status": "ok"},
+        {"approach_velocity": 1.0, "outcome": "ruptured", "status": "ok"}])
+    assert (r["lo"], r["hi"]) == (0.7, 1.0)

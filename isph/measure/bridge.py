@@ -362,14 +362,19 @@ def measure_bridge(path, snapshots=6):
 
 # ----------------------------------------------------------------------------- search
 def bracket_of(results):
-    """(lo, hi, monotone) from {velocity: outcome}: hi the slowest rupture, lo the fastest
-    agglomeration below it; monotone False if an agglomeration lies above hi."""
+    """(lo, hi, monotone) from {velocity: outcome}: lo the fastest agglomeration, hi the
+    slowest rupture above it — v_c is the upper edge of the agglomeration region, the
+    velocity above which the spheres "stop agglomerating" (paper §4).  Without an
+    agglomeration, hi is the slowest rupture.  monotone is False if a rupture lies below
+    lo (seen at dx = 1 um: slow spheres accelerated by the bridge rebound almost
+    elastically and escape; results/bridge_study/README.md).  In the monotone case this
+    is the usual bracket (every agglomeration below every rupture)."""
     agg = sorted(v for v, o in results.items() if o == "agglomerated")
     rup = sorted(v for v, o in results.items() if o == "ruptured")
-    hi = rup[0] if rup else math.inf
-    below = [v for v in agg if v < hi]
-    lo = below[-1] if below else -math.inf
-    monotone = not any(v > hi for v in agg)
+    lo = agg[-1] if agg else -math.inf
+    above = [v for v in rup if v > lo]
+    hi = above[0] if above else math.inf
+    monotone = not any(v < lo for v in rup)
     return lo, hi, monotone
 
 

@@ -5,7 +5,8 @@ A *search* finds the critical approach velocity v_c by parallel k-section: round
 the two bracket ends (``verify: true``) or k points inside the bracket (``verify:
 false``, the ends are then assumed: lo agglomerates, hi ruptures); every later round
 runs k velocities evenly inside the current bracket [lo, hi] (lo the fastest
-agglomeration below hi, the slowest rupture); a search ends when hi − lo < tolerance
+agglomeration, hi the slowest rupture above it: v_c is the upper edge of the
+agglomeration region, isph.measure.bridge.bracket_of); a search ends when hi − lo < tolerance
 or after max_rounds rounds.  Without a rupture (agglomeration) yet, a round goes up
 (down) by factors of 2.
 """

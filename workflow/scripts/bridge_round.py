@@ -1,8 +1,10 @@
 """One round of the k-section search -> round{r}.json (bracket, next velocities).
 
 Outcomes so far (this round's runs and every earlier round's) give the bracket [lo, hi]
-(isph.measure.bridge.next_round); ``undecided`` runs (no outcome by t_end) count as
-agglomerated (no rupture seen); ``no_bridge`` runs (the drops fell apart) are left out.  With ``verify: false`` round 0 assumes lo agglomerates
+(isph.measure.bridge.next_round); ``undecided`` runs that reached t_end count as
+agglomerated (no rupture seen); ``undecided`` runs that stopped unstable (or on a failed
+pressure solve) and ``no_bridge`` runs (the drops fell apart) are left out — an
+instability is not an agglomeration.  An outcome decided before an instability stands.  With ``verify: false`` round 0 assumes lo agglomerates
 and hi ruptures.  The round is final when hi − lo < tolerance, max_rounds is reached, or the search would
 have to go below v_min (above v_max), or when no run is decided (every run ended
 ``no_bridge`` or unstable: the bracket is then empty).
@@ -34,9 +36,11 @@ for f in sm.input.runs:
     runs[v] = {"round": r, "outcome": d["outcome"], "t_rupture": d["t_rupture"],
                "steps": d["steps"], "t_end": d["t_end"], "wall_s": d.get("wall_s"),
                "status": d["status"], "min_gap": d["min_gap"]}
+failed = {v for v, rr in runs.items()
+          if rr.get("status", "ok") != "ok" and rr["outcome"] == "undecided"}
 decided = {float(v): ("agglomerated" if o == "undecided" else o)
-           for v, o in {**assumed, **results}.items() if o in ("agglomerated", "ruptured",
-                                                              "undecided")}
+           for v, o in {**assumed, **results}.items()
+           if o in ("agglomerated", "ruptured", "undecided") and v not in failed}
 if decided:
     nxt, lo, hi, converged = next_round(decided, int(s["k"]), float(s["tolerance"]),
                                         v_min=float(s["v_min"]), v_max=float(s["v_max"]))
