@@ -39,10 +39,13 @@ if np.isfinite(v0):
     yerr = ([[v0 - v0_lo], [v0_hi - v0]] if np.isfinite(v0_lo) else None)
     ax.errorbar([0], [v0], yerr=yerr, fmt="k*", ms=10, capsize=3,
                 label=f"Richardson {v0:.2f} m/s [{v0_lo:.2f}, {v0_hi:.2f}] (p = {p:.2f})")
+else:
+    ax.set_title("no Richardson limit: v_c does not converge monotonically over these dx",
+                 fontsize=8)
 for name, v, ls in (("paper", refs["paper"], "-"), ("Kan et al.", refs["kan2015"], "--"),
                     ("Ennis (paper)", refs["ennis_paper"], ":")):
     ax.axhline(v, color="0.4", ls=ls, lw=1, label=f"{name} {v} m/s")
-ax.set_xlabel("dx [um]")
+ax.set_xlabel("particle spacing dx [um]")
 ax.set_ylabel("critical velocity [m/s]")
 ax.set_xlim(left=-0.05)
 ax.legend(fontsize=7)
