@@ -348,6 +348,8 @@ bridge:
     # ruptures (session 3); the search brackets the upper edge, v_c, from those two
     dx1.0: {dx: 1.0e-6, bracket: [0.3, 1.0], verify: false, v_min: 0.05, runtime: 600,
             mem_mb: 4000}
+    # between 1.5 um (v_c 0.167) and 1 um (0.546): where the jump happens
+    dx1.25: {dx: 1.25e-6, bracket: [0.1, 0.7], v_min: 0.05, runtime: 300, mem_mb: 3000}
     # contact-angle sweep at dx = 1.5 um (90 degrees is `search`)
     search_theta60: {dx: 1.5e-6, v_min: 0.05, set: {wall.contact_angle_deg: 60.0}}
     search_theta120: {dx: 1.5e-6, v_min: 0.05, set: {wall.contact_angle_deg: 120.0}}
