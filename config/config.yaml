@@ -356,7 +356,7 @@ bridge:
     # the same search with the renormalised pressure force (effective sigma ~0.85 instead
     # of ~0.46 of the set value; see README "Status")
     search_renorm: {dx: 1.5e-6, v_min: 0.05, set: {numerics.pressure_gradient: renormalised}}
-  # resolution study on 2 cores: dx = 2, 1.5, 1 um (the paper's 0.75 um is `dx0.75`:
-  # set convergence.searches to [search, dx1.0, dx0.75] on a cluster)
-  convergence: {searches: [dx2.0, search, dx1.0]}
+  # resolution study on 2 cores: dx = 2, 1.5, 1.25, 1 um, Richardson from the three
+  # finest (the paper's 0.75 um is `dx0.75`: add it on a cluster)
+  convergence: {searches: [dx2.0, search, dx1.25, dx1.0]}
 splash: {}

@@ -1,5 +1,6 @@
-"""Resolution study: v_c (bracket mid-point) at three dx, Richardson extrapolation to
-dx -> 0 (isph.measure.bridge.richardson), table + figure."""
+"""Resolution study: v_c (bracket mid-point) at three or more dx, Richardson
+extrapolation to dx -> 0 from the three finest (isph.measure.bridge.richardson), table +
+figure of all."""
 import json
 
 import matplotlib
@@ -17,10 +18,13 @@ for f in sm.input.brackets:
     with open(f) as fh:
         rows.append(json.load(fh))
 tab = pd.DataFrame(rows).sort_values("dx", ascending=False)
-v0, p = richardson(tab["dx"].values, tab["v_c"].values)
+if len(tab) < 3:
+    raise ValueError("bridge.convergence needs at least three searches")
+fine = tab.tail(3)  # the three finest resolutions
+v0, p = richardson(fine["dx"].values, fine["v_c"].values)
 # error bar: the limit over every combination of bracket ends / mid-points
-v0_lo, v0_hi, p_lo, p_hi = richardson_interval(tab["dx"].values, tab["lo"].values,
-                                               tab["hi"].values)
+v0_lo, v0_hi, p_lo, p_hi = richardson_interval(fine["dx"].values, fine["lo"].values,
+                                               fine["hi"].values)
 refs = sm.params.references
 res = {"dx": tab["dx"].tolist(), "v_c": tab["v_c"].tolist(), "lo": tab["lo"].tolist(),
        "hi": tab["hi"].tolist(), "v_c_extrapolated": v0, "order": p,
@@ -40,8 +44,8 @@ if np.isfinite(v0):
     ax.errorbar([0], [v0], yerr=yerr, fmt="k*", ms=10, capsize=3,
                 label=f"Richardson {v0:.2f} m/s [{v0_lo:.2f}, {v0_hi:.2f}] (p = {p:.2f})")
 else:
-    ax.set_title("no Richardson limit: v_c does not converge monotonically over these dx",
-                 fontsize=8)
+    ax.set_title("no Richardson limit: v_c does not converge monotonically over the three "
+                 "finest dx", fontsize=8)
 for name, v, ls in (("paper", refs["paper"], "-"), ("Kan et al.", refs["kan2015"], "--"),
                     ("Ennis (paper)", refs["ennis_paper"], ":")):
     ax.axhline(v, color="0.4", ls=ls, lw=1, label=f"{name} {v} m/s")
