@@ -108,11 +108,6 @@ class Dual:
             c = self.costs[key] = [None, None]
         return c
 
-    @property
-    def cost(self):
-        """[serial, parallel] seconds per unit of work of the last problem size run."""
-        return self._last if hasattr(self, "_last") else [None, None]
-
     def __call__(self, work, *args, threshold=None, units=None):
         """Run on ``args``; ``work`` (pairs, entries) picks and normalises.  ``units``:
         optional function of the result giving a further work factor (e.g. CG
@@ -126,7 +121,7 @@ class Dual:
         dt = time.perf_counter() - t0
         w = max(work, 1) * (units(res) if units is not None else 1)
         c = dt / w
-        cost = self._last = self._cost(work)
+        cost = self._cost(work)
         old = cost[k]
         cost[k] = c if old is None else 0.7 * old + 0.3 * c
         return res

@@ -249,6 +249,23 @@ class Config:
         return hashlib.sha256(blob).hexdigest()[:16]
 
 
+def ppe_option_error(solver, preconditioner, free_surface):
+    """Why this PPE solver / preconditioner / free-surface combination cannot run, or
+    None.  One rule for config.resolve (which names the key) and isph.pressure.PPE."""
+    if preconditioner == "amg":
+        try:
+            import pyamg  # noqa: F401
+        except ImportError:
+            return "'amg' needs pyamg (pip install 'isph[amg]')"
+    if solver == "cg" and preconditioner == "none":
+        return ("'none' is only available with the scipy solvers (numerics.solver: "
+                "scipy-cg, scipy-bicgstab, scipy-minres)")
+    if solver == "cg" and preconditioner == "amg" and free_surface == "none":
+        return ("'amg' with solver cg needs a free surface (numerics.free_surface: "
+                "nair_tomar or heuristic): the pure-Neumann system is singular")
+    return None
+
+
 def resolve(raw: dict, overrides: dict | None = None) -> Config:
     """Validate a raw nested dict (from YAML) plus flat overrides into a Config."""
     from .scenes import get_scene
@@ -297,20 +314,10 @@ def resolve(raw: dict, overrides: dict | None = None) -> Config:
         raise ConfigError(f"config key 'gravity' must have {dim} components (dim={dim}), got {g}")
     if values["numerics.dt_max"] is None:
         values["numerics.dt_max"] = values["output.every"]
-    if values["numerics.preconditioner"] == "amg":
-        try:
-            import pyamg  # noqa: F401
-        except ImportError:
-            raise ConfigError("config key 'numerics.preconditioner': 'amg' needs pyamg "
-                              "(pip install 'isph[amg]')") from None
-    if values["numerics.solver"] == "cg":
-        if values["numerics.preconditioner"] == "none":
-            raise ConfigError("config key 'numerics.preconditioner': 'none' is only available "
-                              "with the scipy solvers (numerics.solver)")
-        if values["numerics.preconditioner"] == "amg" and values["numerics.free_surface"] == "none":
-            raise ConfigError("config key 'numerics.preconditioner': 'amg' with solver cg needs "
-                              "a free surface (numerics.free_surface), the pure-Neumann system "
-                              "is singular")
+    msg = ppe_option_error(values["numerics.solver"], values["numerics.preconditioner"],
+                           values["numerics.free_surface"])
+    if msg:
+        raise ConfigError(f"config key 'numerics.preconditioner': {msg}")
     if hasattr(scene, "check"):
         scene.check(values)
     return Config(values)

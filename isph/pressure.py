@@ -54,6 +54,7 @@ import numpy as np
 
 from . import kernels
 from ._numba import dual, njit, prange
+from .config import ppe_option_error
 from .neighbors import min_image
 
 MODES = {"nair_tomar": 0, "none": 1, "heuristic": 2}
@@ -460,19 +461,9 @@ class PPE:
                  clip=True):
         if mode not in MODES:
             raise ValueError(f"unknown free-surface model {mode!r}")
-        if solver == "cg" and preconditioner == "none":
-            raise ValueError("numerics.preconditioner 'none' is only available with the scipy "
-                             "solvers (numerics.solver: scipy-cg, scipy-bicgstab, scipy-minres)")
-        if preconditioner == "amg":
-            try:
-                import pyamg  # noqa: F401
-            except ImportError:
-                raise ValueError("numerics.preconditioner 'amg' needs pyamg: "
-                                 "pip install 'isph[amg]'") from None
-        if solver == "cg" and preconditioner == "amg" and mode == "none":
-            raise ValueError("numerics.preconditioner 'amg' with numerics.solver 'cg' needs a "
-                             "free surface (numerics.free_surface: nair_tomar or heuristic): "
-                             "the pure-Neumann system is singular")
+        msg = ppe_option_error(solver, preconditioner, mode)
+        if msg:
+            raise ValueError(f"numerics.preconditioner {msg}")
         self.dim, self.dx, self.h, self.rho, self.eps = dim, dx, h, rho, eps
         self.mode = mode
         self.p_o = float(p_o)

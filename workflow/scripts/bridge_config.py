@@ -103,6 +103,9 @@ class BridgeConfig:
             if int(full["max_rounds"]) < 1:
                 raise WorkflowError(f"config bridge.searches.{name}: max_rounds >= 1")
             cfg["searches"][name] = full
+        if len(cfg["convergence"]["searches"]) < 3:
+            raise WorkflowError("config bridge.convergence.searches: need at least three "
+                                "searches (Richardson uses the three finest)")
         for name in cfg["convergence"]["searches"]:
             if name not in cfg["searches"]:
                 raise WorkflowError(f"config bridge.convergence: no search {name!r}")

@@ -18,9 +18,7 @@ for f in sm.input.brackets:
     with open(f) as fh:
         rows.append(json.load(fh))
 tab = pd.DataFrame(rows).sort_values("dx", ascending=False)
-if len(tab) < 3:
-    raise ValueError("bridge.convergence needs at least three searches")
-fine = tab.tail(3)  # the three finest resolutions
+fine = tab.tail(3)  # the three finest (bridge_config requires at least three searches)
 v0, p = richardson(fine["dx"].values, fine["v_c"].values)
 # error bar: the limit over every combination of bracket ends / mid-points
 v0_lo, v0_hi, p_lo, p_hi = richardson_interval(fine["dx"].values, fine["lo"].values,
