@@ -343,11 +343,9 @@ bridge:
     # a verified search at dx = 2 um (the quick suite's `quick` search assumes its
     # bracket ends) for the resolution study
     dx2.0: {dx: 2.0e-6, v_min: 0.05}
-    # dx = 1 um is not monotone: 0.1 and 0.2 m/s rupture (slow spheres, pulled together
-    # by the bridge, rebound almost elastically), 0.3 agglomerates (session 2), 1.0
-    # ruptures (session 3); the search brackets the upper edge, v_c, from those two
-    dx1.0: {dx: 1.0e-6, bracket: [0.3, 1.0], verify: false, v_min: 0.05, runtime: 600,
-            mem_mb: 4000}
+    # dx = 1 um: outcomes not monotone in sessions 2-3 (0.1 and 0.2 m/s "ruptured" with
+    # the old wetting reach R + link); the bracket ends are run (verify)
+    dx1.0: {dx: 1.0e-6, bracket: [0.3, 1.0], v_min: 0.05, runtime: 600, mem_mb: 4000}
     # between 1.5 um (v_c 0.167) and 1 um (0.546): where the jump happens
     dx1.25: {dx: 1.25e-6, bracket: [0.1, 0.7], v_min: 0.05, runtime: 300, mem_mb: 3000}
     # contact-angle sweep at dx = 1.5 um (90 degrees is `search`)
@@ -356,6 +354,12 @@ bridge:
     # the same search with the renormalised pressure force (effective sigma ~0.85 instead
     # of ~0.46 of the set value; see README "Status")
     search_renorm: {dx: 1.5e-6, v_min: 0.05, set: {numerics.pressure_gradient: renormalised}}
+    # the renormalised resolution study (session 4): does v_c converge when the surface
+    # tension is closer to the set value?
+    dx1.25_renorm: {dx: 1.25e-6, bracket: [0.2, 0.8], v_min: 0.05, runtime: 300, mem_mb: 3000,
+                    set: {numerics.pressure_gradient: renormalised}}
+    dx1.0_renorm: {dx: 1.0e-6, bracket: [0.3, 1.2], v_min: 0.05, runtime: 600, mem_mb: 4000,
+                   set: {numerics.pressure_gradient: renormalised}}
   # resolution study on 2 cores: dx = 2, 1.5, 1.25, 1 um, Richardson from the three
   # finest (the paper's 0.75 um is `dx0.75`: add it on a cluster)
   convergence: {searches: [dx2.0, search, dx1.25, dx1.0]}

@@ -19,7 +19,7 @@ from isph import config
 from isph.io import read_frames
 from isph.kinds import FLUID, SOLID
 from isph.measure.bridge import (_Rules, bracket_of, bridge_state, measure_bridge,
-                                 next_round, richardson, richardson_interval)
+                                 next_round, richardson, richardson_interval, rupture_mode)
 from isph.rigid import solid_sphere
 from isph.run import build, run
 from isph.scenes.liquid_bridge import (cap_particles, drop_volume, ennis_critical_velocity,
@@ -87,6 +87,27 @@ def test_bridge_state_connectivity():
     st = bridge_state(broken, c, R, 1.5 * dx)
     assert not st["bridged"] and st["n_components"] == 2
     assert st["wet_a"] + st["wet_b"] == len(broken)
+    assert st["free"] == 0
+    # liquid resting 2 dx off both surfaces (as on the wall particles): a bridge only
+    # for a reach that covers the standoff (the scene's default R + h, h = 3 dx)
+    off = chain[np.abs(chain[:, 0]) < 5.5e-6 - 2 * dx + 1e-12]
+    assert not bridge_state(off, c, R, 1.5 * dx)["bridged"]
+    assert bridge_state(off, c, R, 1.5 * dx, reach=R + 3 * dx)["bridged"]
+
+
+def test_rupture_mode_detachment():
+    """A free ring between the spheres: no component wets both, most liquid is free,
+    and with hardly any liquid left on the solids the break is a detachment."""
+    c = np.array([[-30e-6, 0, 0], [30e-6, 0, 0]])
+    dx = 1.5e-6
+    ang = np.linspace(0, 2 * np.pi, 120, endpoint=False)
+    ring = np.c_[np.zeros_like(ang), 20e-6 * np.cos(ang), 20e-6 * np.sin(ang)]
+    drop_a = np.array([[-30e-6 + R + 0.5 * dx, 0.0, 0.0]])      # one left on sphere A
+    st = bridge_state(np.vstack([ring, drop_a]), c, R, 1.5 * dx, reach=R + 4.5e-6)
+    assert not st["bridged"] and st["free"] == len(ring) and st["wet_a"] == 1
+    assert st["contact_a"] == 1 and st["contact_b"] == 0
+    assert rupture_mode(st["contact_a"] + st["contact_b"], contact_launch=200) == "detachment"
+    assert rupture_mode(120, contact_launch=200) == "pinch-off"
 
 
 def test_outcome_rules():

@@ -2,8 +2,12 @@ r"""Liquid bridge between two colliding wet spheres (paper §4, Figs. 15–17).
 
 Bridge state.  Liquid particles closer than ``link`` (1.5 Δx by default) are connected
 (``scipy.spatial.cKDTree`` pairs → connected components).  A component *wets* a sphere
-when one of its particles lies within R + link of the sphere centre; the spheres are
-*bridged* when one component wets both.
+when one of its particles lies within R + ``monitor.wet_reach``·h of the sphere centre
+(default h = 3 Δx); the spheres are *bridged* when one component wets both.  Why h and
+not the link: the liquid rests on the wall particles ≈ 2 Δx from R (the wall carries
+the liquid's full PPE pressure but only s_ls of the cohesion; 1.7–2.0 Δx measured on
+the spheres at Δx = 0.75 and 1 µm), so a reach of R + 1.5 Δx saw an intact bridge
+flicker "broken" and flagged ruptures (session 4; until then the reach was R + link).
 
 Outcome (the same rules online, in :class:`BridgeMonitor`, which can end a run, and
 offline from the frames in :func:`measure_bridge`):
@@ -11,7 +15,10 @@ offline from the frames in :func:`measure_bridge`):
 * ``ruptured`` — a bridge existed, the spheres rebounded (u > u_tol), and then no
   component wets both spheres for ``rupture_hold`` [s]; the rupture time is the first
   check without a bridge.  A break while the spheres still approach (the first touch of
-  the two drops flickers) is not a rupture;
+  the two drops flickers) is not a rupture.  ``rupture_mode`` says how it broke:
+  ``pinch-off`` (each sphere keeps its share of liquid) or ``detachment`` (the liquid
+  let go of both solids — a wetting failure of the model, seen at Δx = 0.75 µm;
+  :func:`rupture_mode`, from the liquid within the wetting reach);
 * ``agglomerated`` — a bridge exists, the spheres have separated (relative normal speed
   u = (v_B − v_A)·n̂ > u_tol) and approach again (u < −u_tol) with the bridge intact;
 * ``undecided`` — a bridge formed but neither happened by the end of the run;
@@ -49,15 +56,19 @@ def components(x, link):
     return connected_components(g, directed=False)
 
 
-def bridge_state(x, centres, radius, link):
+def bridge_state(x, centres, radius, link, reach=None):
     """Bridge state of liquid positions x (n, 3) between spheres at ``centres`` (2, 3).
 
     Returns dict: bridged (bool), n_components, n_bridge (particles in components that
     wet both spheres), wet_a / wet_b (particles in components wetting only A / only B),
-    labels (n,) and bridge_mask (n,) bool.
+    free (particles in components wetting neither), contact_a / contact_b (particles
+    within ``reach`` of each centre: the liquid touching each sphere), labels (n,) and
+    bridge_mask (n,) bool.  A component wets a sphere when one of its particles lies
+    within ``reach`` of the centre (default R + link).
     """
+    n = len(x)
     ncomp, labels = components(x, link)
-    reach = radius + link
+    reach = radius + link if reach is None else reach
     near = [np.linalg.norm(x - c, axis=1) < reach for c in centres]
     ca = set(np.unique(labels[near[0]]).tolist())
     cb = set(np.unique(labels[near[1]]).tolist())
@@ -67,7 +78,24 @@ def bridge_state(x, centres, radius, link):
     only_b = np.isin(labels, np.array(sorted(cb - ca), dtype=np.int64))
     return {"bridged": bool(len(both)), "n_components": int(ncomp),
             "n_bridge": int(mask.sum()), "wet_a": int(only_a.sum()), "wet_b": int(only_b.sum()),
+            "free": int(n - mask.sum() - only_a.sum() - only_b.sum()),
+            "contact_a": int(near[0].sum()), "contact_b": int(near[1].sum()),
             "labels": labels, "bridge_mask": mask}
+
+
+def rupture_mode(contact_after, contact_launch, keep=0.25):
+    """How a broken bridge broke: ``pinch-off`` or ``detachment``.
+
+    contact_after: liquid particles touching the spheres (within the wetting reach of a
+    centre, both spheres together) at the first frame after the break; contact_launch: the same
+    at launch (the settled drops).  ``pinch-off`` — the neck broke and each sphere kept
+    its share of liquid (the paper's rupture); ``detachment`` — fewer than ``keep`` of
+    the launch contact remain: the liquid let go of the solids (a wetting failure of
+    the model, not a neck rupture).
+    """
+    if contact_launch <= 0:
+        return "detachment"
+    return "pinch-off" if contact_after >= keep * contact_launch else "detachment"
 
 
 def kinematics(com, v):
@@ -135,15 +163,17 @@ class _Rules:
 class BridgeMonitor:
     """Online outcome detection for :class:`isph.bodies.BodySystem` (``monitor=``).
 
-    dx [m]; radius R [m] of both spheres; link [m] linking distance; every: steps between
+    dx [m]; radius R [m] of both spheres; link [m] linking distance; reach [m]: liquid
+    closer than this to a centre wets the sphere (default R + link); every: steps between
     connectivity checks (kinematics every step); rupture_hold [s]; linger [s] to keep
     running after the outcome; u_tol [m/s]; stop: ask to end the run; n_fluid: the
     liquid particles are state.x[:n_fluid].
     """
 
     def __init__(self, dx, radius, link, every=5, rupture_hold=1e-6, linger=2e-6, u_tol=1e-3,
-                 stop=True, n_fluid=None):
+                 stop=True, n_fluid=None, reach=None):
         self.dx, self.radius, self.link = float(dx), float(radius), float(link)
+        self.reach = float(reach) if reach is not None else self.radius + self.link
         self.every, self.linger, self.stop = int(every), float(linger), bool(stop)
         self.n_fluid = n_fluid
         self.rules = _Rules(rupture_hold, u_tol)
@@ -160,7 +190,7 @@ class BridgeMonitor:
         self.rules.kin(t, d, u)
         if self.calls % self.every == 0 and not self.rules.outcome:
             nf = self.n_fluid if self.n_fluid is not None else int(np.sum(state.kind == 0))
-            st = bridge_state(state.x[:nf], rb.com, self.radius, self.link)
+            st = bridge_state(state.x[:nf], rb.com, self.radius, self.link, self.reach)
             self.rules.bridge(t, st["bridged"])
 
     def stop_reason(self):
@@ -233,6 +263,7 @@ def measure_bridge(path, snapshots=6):
     flat = _config.resolve(cfg).values
     L = layout(flat, h, dx)
     R = L["R"]
+    wet = R + flat["monitor.wet_reach"] * h
     rules = _Rules(float(mon.get("rupture_hold", 1e-6)), max(0.01 * v0, 1e-4))
 
     # time series at step resolution from the trace (Fig. 17), frames in between
@@ -254,7 +285,7 @@ def measure_bridge(path, snapshots=6):
     for fr in frames:
         f = fr.kind == FLUID
         x, com = fr.x[f], fr.bodies["com"]
-        st = bridge_state(x, com, R, link)
+        st = bridge_state(x, com, R, link, wet)
         d, u = kinematics(com, fr.bodies["v"])
         released = fr.t >= settle * (1 - 1e-12) and fr.t > 0
         if released:
@@ -265,7 +296,9 @@ def measure_bridge(path, snapshots=6):
         reach = _cap_reach(x, com, fr.bodies["q"], R, h, axes0)
         cap_reach = [max(a, b) for a, b in zip(cap_reach, reach)]
         rows.append({"t": fr.t, "step": fr.step, "d": d, "u": u, "bridged": st["bridged"],
-                     "n_components": st["n_components"], "n_bridge": st["n_bridge"]})
+                     "n_components": st["n_components"], "n_bridge": st["n_bridge"],
+                     "wet_a": st["wet_a"], "wet_b": st["wet_b"], "free": st["free"],
+                     "contact_a": st["contact_a"], "contact_b": st["contact_b"]})
     last_b = frames[-1].bodies
     online = {kk[len("monitor_"):]: float(np.asarray(v)) for kk, v in last_b.items()
               if kk.startswith("monitor_")}
@@ -275,6 +308,23 @@ def measure_bridge(path, snapshots=6):
     if outcome == "undecided" and not math.isfinite(use.get("t_bridge", math.nan)):
         outcome = "no_bridge"
     t_rupture = use.get("t_rupture", math.nan)
+
+    # liquid touching the spheres (within the wetting reach): at launch, and its least
+    # value while the bridge is judged (launch to outcome)
+    t_stop = use.get("t_outcome", math.nan)
+    t_stop = t_stop if math.isfinite(t_stop) else rows[-1]["t"]
+    judged = [r for r in rows if settle * (1 - 1e-12) <= r["t"] <= t_stop + 1e-15]
+    contact_launch = (judged[0]["contact_a"] + judged[0]["contact_b"]) if judged else 0
+    contact_min = min((r["contact_a"] + r["contact_b"] for r in judged), default=0)
+    # how it broke: the first unbridged frame at or after the rupture time
+    mode, free_fraction, contact_after = None, math.nan, None
+    if outcome == "ruptured":
+        after = [r for r in rows if r["t"] >= t_rupture - 1e-15 and not r["bridged"]]
+        if after:
+            r = after[0]
+            contact_after = r["contact_a"] + r["contact_b"]
+            mode = rupture_mode(contact_after, contact_launch)
+            free_fraction = r["free"] / max(1, r["free"] + r["wet_a"] + r["wet_b"])
 
     # pressure just before rupture: the last bridged frame before t_rupture (Fig. 16)
     before = None
@@ -286,7 +336,7 @@ def measure_bridge(path, snapshots=6):
     if before is not None:
         fr = frames[before]
         f = fr.kind == FLUID
-        st = bridge_state(fr.x[f], fr.bodies["com"], R, link)
+        st = bridge_state(fr.x[f], fr.bodies["com"], R, link, wet)
         xb, pb = fr.x[f][st["bridge_mask"]], fr.p[f][st["bridge_mask"]]
         com = fr.bodies["com"]
         n = (com[1] - com[0]) / np.linalg.norm(com[1] - com[0])
@@ -336,6 +386,9 @@ def measure_bridge(path, snapshots=6):
         "outcome_consistent": (OUTCOMES[int(off["outcome"])] == outcome or not online
                                or outcome == "no_bridge"),
         "t_rupture": t_rupture, "t_outcome": use.get("t_outcome", math.nan),
+        "rupture_mode": mode, "free_fraction_at_rupture": free_fraction,
+        "contact_at_launch": int(contact_launch), "contact_min": int(contact_min),
+        "contact_after_rupture": contact_after, "wet_reach": wet - R,
         "t_bridge": use.get("t_bridge", math.nan), "t_separate": use.get("t_separate", math.nan),
         "d_min": use.get("d_min", math.nan), "min_gap": use.get("d_min", math.nan) - 2 * R,
         "t_end": frames[-1].t, "steps": int(frames[-1].step),

@@ -41,7 +41,8 @@ a head-on collision at ``solid.contact_speed`` overlaps ``solid.contact_overlap`
 
 The run ends early (``monitor.stop``) once the outcome is decided, ``monitor.linger``
 later: *ruptured* — no connected liquid component (particles linked within
-``monitor.link`` Δx) touches both spheres for ``monitor.rupture_hold`` after a bridge
+``monitor.link`` Δx) comes within ``monitor.wet_reach``·h of both spheres' surfaces
+for ``monitor.rupture_hold`` after a bridge
 existed; *agglomerated* — after a bridge formed, the spheres separated and then
 approach again (relative normal speed below −1 % of the approach velocity) with the
 bridge intact.  See :mod:`isph.measure.bridge` (``isph measure bridge``).
@@ -104,6 +105,9 @@ PARAMS = {
     "monitor.stop": Param(True, "bool", "-", "end the run once the outcome is decided"),
     "monitor.link": Param(1.5, "float", "Δx", "liquid particles closer than this × Δx are "
                           "connected (bridge detection)", lo=1.0, hi=4.0),
+    "monitor.wet_reach": Param(1.0, "float", "h", "liquid within R + this × h of a sphere's "
+                               "centre wets it (the liquid rests ≈ 2 Δx = 0.67 h off R)",
+                               lo=0, lo_open=True, hi=2.0),
     "monitor.every": Param(5, "int", "-", "steps between bridge-connectivity checks", lo=1),
     "monitor.rupture_hold": Param(1e-6, "float", "s", "a bridge counts as ruptured once "
                                   "broken this long", lo=0),
@@ -251,7 +255,8 @@ def build(cfg, der):
     monitor = BridgeMonitor(dx=dx, radius=R, link=cfg["monitor.link"] * dx,
                             every=cfg["monitor.every"], rupture_hold=cfg["monitor.rupture_hold"],
                             linger=cfg["monitor.linger"], u_tol=max(0.01 * v0, 1e-4),
-                            stop=cfg["monitor.stop"], n_fluid=nf)
+                            stop=cfg["monitor.stop"], n_fluid=nf,
+                            reach=R + cfg["monitor.wet_reach"] * h)
     bodies = BodySystem(rb, restitution=cfg["solid.restitution"], stiffness=k,
                         steps_per_contact=cfg["solid.steps_per_contact"], gravity=cfg["gravity"],
                         release_time=cfg["initial.settle_time"], launch_v=launch, carry=carry,

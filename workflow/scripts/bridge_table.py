@@ -37,6 +37,10 @@ for f in sm.input.runs:
     v = f"{d['approach_velocity']:.4f}"
     rows.append({"velocity": d["approach_velocity"], "round": round_of.get(v, "showcase"),
                  "outcome": d["outcome"], "status": d["status"], "t_rupture": d["t_rupture"],
+                 "rupture_mode": d.get("rupture_mode"),
+                 "free_fraction_at_rupture": d.get("free_fraction_at_rupture"),
+                 "contact_at_launch": d.get("contact_at_launch"),
+                 "contact_min": d.get("contact_min"),
                  "t_bridge": d["t_bridge"], "t_separate": d["t_separate"],
                  "min_gap": d["min_gap"], "t_end": d["t_end"], "steps": d["steps"],
                  "dt_mean": d.get("dt_mean"), "wall_s": d.get("wall_s"),
