@@ -231,6 +231,9 @@ def test_tiny_collision_end_to_end(tiny_run):
     assert u.max() > 2.0                                              # bounced
     assert m["pressure_before_rupture"] is not None and m["snapshots"]
     assert m["cap_ok"]
+    # a 5 m/s collision breaks the neck: the drops stay on their spheres
+    assert m["rupture_mode"] == "pinch-off" and m["free_fraction_at_rupture"] < 0.5
+    assert m["contact_at_launch"] > 0 and 0.0 < m["wall_standoff_launch"] < 3.0
     frac = (1 - math.cos(math.radians(75.0))) / 2
     assert m["particles"]["solid"] / m["particles"]["solid_full_shell"] == \
         pytest.approx(frac, rel=0.06)

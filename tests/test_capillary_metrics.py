@@ -23,7 +23,7 @@ KEYS = {
                     "period_err", "decay_rate", "decay_rate_exact", "R"],
     "contact_angle": ["angle_paper", "angle_capfit", "angle_expected", "error_deg",
                       "error_capfit_deg", "angle_paper_late_mean", "n_below_wall", "wall_gap",
-                      "detached"],
+                      "detached", "wall_standoff"],
     "rise": ["height_bottom", "height_mean", "jurin_bottom", "jurin_mean", "error",
              "error_bottom", "outer_level", "paper_analytic", "paper_sph"],
     "laplace": ["dp", "dp_exact", "error", "p_centre_raw", "p_virial", "p_virial_implied",
@@ -180,6 +180,22 @@ def test_contact_angle_metric_on_a_cap(tmp_path, theta):
     assert r["error_deg"] == pytest.approx(r["angle_paper"] - theta)
     assert r["n_below_wall"] == 0 and not r["detached"]
     assert r["wall_gap"] == pytest.approx(0.0, abs=1e-12)
+    assert r["wall_standoff"] == pytest.approx(1.0, abs=1e-9)     # lattice: first row at Δx
+
+
+def test_wall_standoff_of_a_lifted_drop(tmp_path):
+    """The same cap lifted 0.7 Δx off the wall lattice: its first row rests 1.7 Δx from
+    the nearest wall particle."""
+    cfg = config.resolve({"scene": "sessile_drop", "wall": {"contact_angle_deg": 90.0}},
+                         {"numerics.dx": 0.05})
+    der, s = build(cfg)
+    cap = _cap(90.0, 1.2, der.dx, 2) + np.array([0.0, 0.7 * der.dx])
+    wall = s.x[s.kind == WALL]
+    x = np.concatenate([cap, wall])
+    kind = np.concatenate([np.full(len(cap), FLUID), np.full(len(wall), WALL)]).astype(np.int8)
+    path = str(tmp_path / "lifted.h5")
+    write_run(path, cfg, [(t, x, np.zeros_like(x), np.zeros(len(x)), kind) for t in (0.0, 1.0)])
+    assert METRICS["contact_angle"](path)["wall_standoff"] == pytest.approx(1.7, abs=1e-9)
 
 
 def test_rise_metric_on_a_flat_column(tmp_path):

@@ -315,6 +315,9 @@ def measure_bridge(path, snapshots=6):
     t_stop = t_stop if math.isfinite(t_stop) else rows[-1]["t"]
     judged = [r for r in rows if settle * (1 - 1e-12) <= r["t"] <= t_stop + 1e-15]
     contact_launch = (judged[0]["contact_a"] + judged[0]["contact_b"]) if judged else 0
+    from .capillary import _wall_standoff
+    i_launch = int(np.argmin([abs(fr.t - settle) for fr in frames]))
+    standoff = _wall_standoff(frames[i_launch], dx)
     contact_min = min((r["contact_a"] + r["contact_b"] for r in judged), default=0)
     # how it broke: the first unbridged frame at or after the rupture time
     mode, free_fraction, contact_after = None, math.nan, None
@@ -389,6 +392,7 @@ def measure_bridge(path, snapshots=6):
         "rupture_mode": mode, "free_fraction_at_rupture": free_fraction,
         "contact_at_launch": int(contact_launch), "contact_min": int(contact_min),
         "contact_after_rupture": contact_after, "wet_reach": wet - R,
+        "wall_standoff_launch": standoff,
         "t_bridge": use.get("t_bridge", math.nan), "t_separate": use.get("t_separate", math.nan),
         "d_min": use.get("d_min", math.nan), "min_gap": use.get("d_min", math.nan) - 2 * R,
         "t_end": frames[-1].t, "steps": int(frames[-1].step),

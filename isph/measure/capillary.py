@@ -242,6 +242,24 @@ def _angles(fr, der, wall_level):
     return paper, cap, int(np.count_nonzero(below)), gap
 
 
+def _wall_standoff(fr, dx, band=3.0):
+    """How far the liquid's first row rests from the wall [Δx]: every liquid particle
+    within ``band`` Δx of the wall picks its nearest wall particle; each picked wall
+    particle keeps its closest liquid particle; the median of those distances (1 on the
+    lattice; None when no liquid is that close)."""
+    from scipy.spatial import cKDTree
+    f = _fluid(fr)
+    if f.all() or not f.any():
+        return None
+    d, j = cKDTree(fr.x[~f]).query(fr.x[f], distance_upper_bound=band * dx)
+    ok = np.isfinite(d)
+    if not ok.any():
+        return None
+    best = np.full(int(np.count_nonzero(~f)), np.inf)
+    np.minimum.at(best, j[ok], d[ok])
+    return float(np.median(best[np.isfinite(best)]) / dx)
+
+
 def measure_contact_angle(path, max_frames=40):
     """Apparent contact angle of a sessile drop (paper §3.2, Figs. 7–8) against Eq. 24.
 
@@ -270,6 +288,12 @@ def measure_contact_angle(path, max_frames=40):
         the lattice; > 0 when the drop is held off the wall or lifts off)
     detached : the last frame's lowest liquid row is more than 1.5Δx above the wall (the
         drop left it; its angles are None)
+    wall_standoff : median distance from the liquid's first row to the wall particles
+        it rests on, late frames [Δx] (1 on the lattice; :func:`_wall_standoff`).  The
+        wall carries the liquid's full PPE pressure (≈ −P_v) but only s_ls of its
+        cohesion, so the first row rests further out as θ grows — 0.95 Δx at 10°,
+        1.5 Δx at 60°, 2.15 Δx at 90° (2D, R0/Δx 20, h/Δx 3.75, t = 11–15) — and the
+        drop's base shrinks (cap-fit angle above θ)
     """
     cfg, der, frames = _load(path)
     wall_level = 0.0
@@ -285,6 +309,8 @@ def measure_contact_angle(path, max_frames=40):
         gaps.append(g)
     p_last, c_last = ap[-1], ac[-1]
     t_last = frames[-1].t
+    stand = [_wall_standoff(fr, der.dx) for fr in series if fr.t >= LATE_FRACTION * t_last]
+    stand = np.array([v for v in stand if v is not None])
     late_p = np.array([v for t, v in zip(ts, ap) if v is not None and t >= LATE_FRACTION * t_last])
     late_c = np.array([v for t, v in zip(ts, ac) if v is not None and t >= LATE_FRACTION * t_last])
 
@@ -300,7 +326,8 @@ def measure_contact_angle(path, max_frames=40):
            "t": _nums(ts), "angles_paper": [_num(v) for v in ap],
            "angles_capfit": [_num(v) for v in ac], "n_below_wall": nb[-1],
            "n_below_wall_max": max(nb), "wall_gap": gaps[-1],
-           "detached": bool(gaps[-1] > der.dx)}
+           "detached": bool(gaps[-1] > der.dx),
+           "wall_standoff": _num(np.mean(stand)) if stand.size else None}
     out["error_late_deg"] = (_num(out["angle_paper_late_mean"] - expected)
                              if out["angle_paper_late_mean"] is not None else None)
     out.update(measure_status(path))

@@ -41,6 +41,7 @@ for f in sm.input.runs:
                  "free_fraction_at_rupture": d.get("free_fraction_at_rupture"),
                  "contact_at_launch": d.get("contact_at_launch"),
                  "contact_min": d.get("contact_min"),
+                 "wall_standoff_launch": d.get("wall_standoff_launch"),
                  "t_bridge": d["t_bridge"], "t_separate": d["t_separate"],
                  "min_gap": d["min_gap"], "t_end": d["t_end"], "steps": d["steps"],
                  "dt_mean": d.get("dt_mean"), "wall_s": d.get("wall_s"),
