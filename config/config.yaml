@@ -354,8 +354,8 @@ bridge:
     # the same search with the renormalised pressure force (effective sigma ~0.85 instead
     # of ~0.46 of the set value; see README "Status")
     search_renorm: {dx: 1.5e-6, v_min: 0.05, set: {numerics.pressure_gradient: renormalised}}
-    # the renormalised resolution study (session 4): does v_c converge when the surface
-    # tension is closer to the set value?
+    # the renormalised resolution study (session 4): 0.344, 0.367, 0.417 m/s at dx = 1.5,
+    # 1.25, 1 um - not converged either (results/bridge_study/README.md)
     dx1.25_renorm: {dx: 1.25e-6, bracket: [0.2, 0.8], v_min: 0.05, runtime: 300, mem_mb: 3000,
                     set: {numerics.pressure_gradient: renormalised}}
     dx1.0_renorm: {dx: 1.0e-6, bracket: [0.3, 1.2], v_min: 0.05, runtime: 600, mem_mb: 4000,
