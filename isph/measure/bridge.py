@@ -17,7 +17,7 @@ offline from the frames in :func:`measure_bridge`):
   check without a bridge.  A break while the spheres still approach (the first touch of
   the two drops flickers) is not a rupture.  ``rupture_mode`` says how it broke:
   ``pinch-off`` (each sphere keeps its share of liquid) or ``detachment`` (the liquid
-  let go of both solids — a wetting failure of the model, seen at Δx = 0.75 µm;
+  let go of both solids — a wetting failure of the model, seen at Δx ≤ 1 µm;
   :func:`rupture_mode`, from the liquid within the wetting reach);
 * ``agglomerated`` — a bridge exists, the spheres have separated (relative normal speed
   u = (v_B − v_A)·n̂ > u_tol) and approach again (u < −u_tol) with the bridge intact;
@@ -87,8 +87,8 @@ def rupture_mode(contact_after, contact_launch, keep=0.25):
     """How a broken bridge broke: ``pinch-off`` or ``detachment``.
 
     contact_after: liquid particles touching the spheres (within the wetting reach of a
-    centre, both spheres together) at the first frame after the break; contact_launch: the same
-    at launch (the settled drops).  ``pinch-off`` — the neck broke and each sphere kept
+    centre, both spheres together) at the first frame after the break; contact_launch:
+    the same at launch (the settled drops).  ``pinch-off`` — the neck broke and each sphere kept
     its share of liquid (the paper's rupture); ``detachment`` — fewer than ``keep`` of
     the launch contact remain: the liquid let go of the solids (a wetting failure of
     the model, not a neck rupture).
@@ -246,6 +246,7 @@ def measure_bridge(path, snapshots=6):
     from ..io import read_config, read_frames, read_meta
     from ..kinds import FLUID
     from ..scenes.liquid_bridge import layout, particle_counts
+    from .capillary import wall_standoff
 
     cfg = read_config(path)
     meta = read_meta(path)
@@ -315,10 +316,9 @@ def measure_bridge(path, snapshots=6):
     t_stop = t_stop if math.isfinite(t_stop) else rows[-1]["t"]
     judged = [r for r in rows if settle * (1 - 1e-12) <= r["t"] <= t_stop + 1e-15]
     contact_launch = (judged[0]["contact_a"] + judged[0]["contact_b"]) if judged else 0
-    from .capillary import _wall_standoff
-    i_launch = int(np.argmin([abs(fr.t - settle) for fr in frames]))
-    standoff = _wall_standoff(frames[i_launch], dx)
     contact_min = min((r["contact_a"] + r["contact_b"] for r in judged), default=0)
+    # how far the settled liquid rests from the wall particles, at launch [Δx]
+    standoff = wall_standoff(frames[int(np.argmin([abs(fr.t - settle) for fr in frames]))], dx)
     # how it broke: the first unbridged frame at or after the rupture time
     mode, free_fraction, contact_after = None, math.nan, None
     if outcome == "ruptured":

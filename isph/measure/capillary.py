@@ -242,7 +242,7 @@ def _angles(fr, der, wall_level):
     return paper, cap, int(np.count_nonzero(below)), gap
 
 
-def _wall_standoff(fr, dx, band=3.0):
+def wall_standoff(fr, dx, band=3.0):
     """How far the liquid's first row rests from the wall [Δx]: every liquid particle
     within ``band`` Δx of the wall picks its nearest wall particle; each picked wall
     particle keeps its closest liquid particle; the median of those distances (1 on the
@@ -289,7 +289,7 @@ def measure_contact_angle(path, max_frames=40):
     detached : the last frame's lowest liquid row is more than 1.5Δx above the wall (the
         drop left it; its angles are None)
     wall_standoff : median distance from the liquid's first row to the wall particles
-        it rests on, late frames [Δx] (1 on the lattice; :func:`_wall_standoff`).  The
+        it rests on, late frames [Δx] (1 on the lattice; :func:`wall_standoff`).  The
         wall carries the liquid's full PPE pressure (≈ −P_v) but only s_ls of its
         cohesion, so the first row rests further out as θ grows — 0.95 Δx at 10°,
         1.5 Δx at 60°, 2.15 Δx at 90° (2D, R0/Δx 20, h/Δx 3.75, t = 11–15) — and the
@@ -309,7 +309,7 @@ def measure_contact_angle(path, max_frames=40):
         gaps.append(g)
     p_last, c_last = ap[-1], ac[-1]
     t_last = frames[-1].t
-    stand = [_wall_standoff(fr, der.dx) for fr in series if fr.t >= LATE_FRACTION * t_last]
+    stand = [wall_standoff(fr, der.dx) for fr in series if fr.t >= LATE_FRACTION * t_last]
     stand = np.array([v for v in stand if v is not None])
     late_p = np.array([v for t, v in zip(ts, ap) if v is not None and t >= LATE_FRACTION * t_last])
     late_c = np.array([v for t, v in zip(ts, ac) if v is not None and t >= LATE_FRACTION * t_last])
