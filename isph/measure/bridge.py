@@ -5,8 +5,8 @@ Bridge state.  Liquid particles closer than ``link`` (1.5 Δx by default) are co
 when one of its particles lies within R + ``monitor.wet_reach``·h of the sphere centre
 (default h = 3 Δx); the spheres are *bridged* when one component wets both.  Why h and
 not the link: the liquid rests on the wall particles ≈ 2 Δx from R (the wall carries
-the liquid's full PPE pressure but only s_ls of the cohesion; 1.7–2.0 Δx measured on
-the spheres at Δx = 0.75 and 1 µm), so a reach of R + 1.5 Δx saw an intact bridge
+the liquid's full PPE pressure but only s_ls of the cohesion; ``wall_standoff_launch``
+2.0 and 2.2 Δx at Δx = 1 and 0.75 µm), so a reach of R + 1.5 Δx saw an intact bridge
 flicker "broken" and flagged ruptures (session 4; until then the reach was R + link).
 
 Outcome (the same rules online, in :class:`BridgeMonitor`, which can end a run, and
@@ -88,10 +88,10 @@ def rupture_mode(contact_after, contact_launch, keep=0.25):
 
     contact_after: liquid particles touching the spheres (within the wetting reach of a
     centre, both spheres together) at the first frame after the break; contact_launch:
-    the same at launch (the settled drops).  ``pinch-off`` — the neck broke and each sphere kept
-    its share of liquid (the paper's rupture); ``detachment`` — fewer than ``keep`` of
-    the launch contact remain: the liquid let go of the solids (a wetting failure of
-    the model, not a neck rupture).
+    the same at launch (the settled drops).  ``pinch-off`` — the neck broke and each
+    sphere kept its share of liquid (the paper's rupture); ``detachment`` — fewer than
+    ``keep`` of the launch contact remain: the liquid let go of the solids (a wetting
+    failure of the model, not a neck rupture).
     """
     if contact_launch <= 0:
         return "detachment"
@@ -173,7 +173,7 @@ class BridgeMonitor:
     def __init__(self, dx, radius, link, every=5, rupture_hold=1e-6, linger=2e-6, u_tol=1e-3,
                  stop=True, n_fluid=None, reach=None):
         self.dx, self.radius, self.link = float(dx), float(radius), float(link)
-        self.reach = float(reach) if reach is not None else self.radius + self.link
+        self.reach = None if reach is None else float(reach)   # None: bridge_state's default
         self.every, self.linger, self.stop = int(every), float(linger), bool(stop)
         self.n_fluid = n_fluid
         self.rules = _Rules(rupture_hold, u_tol)
@@ -423,9 +423,9 @@ def bracket_of(results):
     slowest rupture above it — v_c is the upper edge of the agglomeration region, the
     velocity above which the spheres "stop agglomerating" (paper §4).  Without an
     agglomeration, hi is the slowest rupture.  monotone is False if a rupture lies below
-    lo (seen at dx = 1 um: slow spheres accelerated by the bridge rebound almost
-    elastically and escape; results/bridge_study/README.md).  In the monotone case this
-    is the usual bracket (every agglomeration below every rupture)."""
+    lo (seen at dx = 1.25 um with the renormalised pressure force: 0.2667 m/s ruptures,
+    0.3555 agglomerates; results/bridge_study/README.md).  In the monotone case this is
+    the usual bracket (every agglomeration below every rupture)."""
     agg = sorted(v for v, o in results.items() if o == "agglomerated")
     rup = sorted(v for v, o in results.items() if o == "ruptured")
     lo = agg[-1] if agg else -math.inf
