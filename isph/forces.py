@@ -14,7 +14,7 @@ contribute nothing):
 with the wall pressure p_b = p_a + ρ(g − a_b)·(r_b − r_a) (see :mod:`isph.pressure`).
 
 ``numerics.pressure_gradient: renormalised`` replaces ∇_aW_ab by L_a∇_aW_ab in the
-a-term and L_b∇_aW_ab in the b-term, L_a = M_a⁻¹, M_a = −Σ_b V_b r_ab ⊗ ∇_aW_ab over all
+a-term and L_b∇_aW_ab in the b-term, L_a ∝ M_a⁻¹ (bounded, below), M_a = −Σ_b V_b r_ab ⊗ ∇_aW_ab over all
 neighbours of fluid a (walls and solids keep L = I):
 
     a^p_a = −Σ_b m_b ((p_a − p_o) L_a + (p_b − p_o) L_b)/(ρ_aρ_b) ∇_aW_ab .
@@ -27,13 +27,14 @@ surface tension of its own: −0.48 σ on the relaxed 2D slab, −0.61 σ in 3D,
 effective σ (tests/test_capillary_physics.py).  The renormalised pair forces are still
 antisymmetric (linear momentum exact; angular momentum only up to the non-central part)
 and their virial is −Σ_a V_a p_a M_a L_aᵀ = −Σ_a V_a p_a I: isotropic, no surface tension
-from the pressure, whatever the pressure field.  Its cost: its pressure carries
-intermittent spikes grown at free-surface particles with half a kernel (σ = 0
-elliptical drop, Δx = 0.025: the four minor-axis tips, ~64 neighbours, reach 30–100×
-the centre pressure for one or two frames, semi-axes unaffected; the centre pressure at
-t = 0.0075 reads −23 % at Δx = 0.05 with frames every 0.0025 and +1.3 % with frames
-every 0.00025, since the output cadence changes the step sequence; symmetric form
-+1.8 %), so it is an option, not the default.  Where
+from the pressure, whatever the pressure field.  L is the *bounded* inverse
+L_a = M_a⁻¹ · min(1, λ_min(M_a)) (:func:`renormalisation`): the plain M_a⁻¹ amplifies the
+normal gradient 1.6–2× at free-surface particles with half a kernel, the projection
+then over-corrects their normal velocity, and an odd–even pressure oscillation grows
+(σ = 0 elliptical drop: centre pressure +2,860 % at Δx = 0.025, −23 % or +1.3 % at
+Δx = 0.05 depending on the output cadence; bounded: −0.35 % / −0.37 % and +2.30 % /
++2.32 %; symmetric form −0.9 % and +1.8 %; tests/test_stability.py).  A scalar factor
+keeps the virial isotropic.  Where
 det M_a < det_min (spray, a one-particle filament) L_a = I.
 Wall velocities u_b are the wall's own (zero, or the rigid-body velocity): no slip.
 Every pair term is antisymmetric (u_ab, r_ab flip sign, the coefficients do not), so
@@ -278,11 +279,37 @@ def _pressure_acc(x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o, gw, 
                   Lm, bool(renorm), out, buf)
 
 
-def _renorm_impl(x, nf, indptr, indices, lengths, h, V, det_min, Lm):
+@njit
+def _sym_lambda_min(m00, m01, m02, m11, m12, m22, d):
+    """Smallest eigenvalue of the symmetric matrix M (2×2 block if d == 2): closed form
+    (3×3: the trigonometric solution of the characteristic cubic, Smith 1961)."""
+    if d == 2:
+        a = 0.5 * (m00 + m11)
+        b = 0.5 * (m00 - m11)
+        return a - math.sqrt(b * b + m01 * m01)
+    q = (m00 + m11 + m22) / 3.0
+    p1 = m01 * m01 + m02 * m02 + m12 * m12
+    a0 = m00 - q
+    a1 = m11 - q
+    a2 = m22 - q
+    p2 = a0 * a0 + a1 * a1 + a2 * a2 + 2.0 * p1
+    if p2 <= 1e-30 * q * q:
+        return q
+    pp = math.sqrt(p2 / 6.0)
+    # det((M - qI)/pp) / 2
+    r = (a0 * (a1 * a2 - m12 * m12) - m01 * (m01 * a2 - m12 * m02)
+         + m02 * (m01 * m12 - a1 * m02)) / (2.0 * pp * pp * pp)
+    r = min(1.0, max(-1.0, r))
+    phi = math.acos(r) / 3.0
+    return q + 2.0 * pp * math.cos(phi + 2.0 * math.pi / 3.0)
+
+
+def _renorm_impl(x, nf, indptr, indices, lengths, h, V, det_min, bound, Lm):
     """Lm[i] = M_i⁻¹, M_i = −Σ_j V_j r_ij ⊗ ∇_iW_ij over all neighbours of fluid i
-    (fluid, wall, solid).  Where det M_i < det_min (a particle with too few neighbours
-    to define a gradient: spray, a one-particle filament) Lm[i] = I.  Each iteration
-    writes only its own row."""
+    (fluid, wall, solid); with ``bound`` scaled by min(1, λ_min(M_i)), so that no
+    eigenvalue of L_i exceeds 1 (see :func:`renormalisation`).  Where det M_i < det_min
+    (a particle with too few neighbours to define a gradient: spray, a one-particle
+    filament) Lm[i] = I.  Each iteration writes only its own row."""
     d = x.shape[1]
     L0, L1, L2 = lengths[0], lengths[1], lengths[2]
     for i in prange(nf):
@@ -318,10 +345,13 @@ def _renorm_impl(x, nf, indptr, indices, lengths, h, V, det_min, Lm):
                 Lm[i, 0, 0] = 1.0
                 Lm[i, 1, 1] = 1.0
             else:
-                Lm[i, 0, 0] = m11 / det
-                Lm[i, 1, 1] = m00 / det
-                Lm[i, 0, 1] = -m01 / det
-                Lm[i, 1, 0] = -m01 / det
+                sc = 1.0 / det
+                if bound:
+                    sc *= min(1.0, _sym_lambda_min(m00, m01, 0.0, m11, 0.0, 0.0, 2))
+                Lm[i, 0, 0] = m11 * sc
+                Lm[i, 1, 1] = m00 * sc
+                Lm[i, 0, 1] = -m01 * sc
+                Lm[i, 1, 0] = -m01 * sc
             Lm[i, 2, 2] = 1.0
         else:
             c00 = m11 * m22 - m12 * m12
@@ -333,15 +363,19 @@ def _renorm_impl(x, nf, indptr, indices, lengths, h, V, det_min, Lm):
                 Lm[i, 1, 1] = 1.0
                 Lm[i, 2, 2] = 1.0
             else:
-                Lm[i, 0, 0] = c00 / det
-                Lm[i, 0, 1] = c01 / det
-                Lm[i, 0, 2] = c02 / det
-                Lm[i, 1, 0] = c01 / det
-                Lm[i, 1, 1] = (m00 * m22 - m02 * m02) / det
-                Lm[i, 1, 2] = (m01 * m02 - m00 * m12) / det
-                Lm[i, 2, 0] = c02 / det
-                Lm[i, 2, 1] = (m01 * m02 - m00 * m12) / det
-                Lm[i, 2, 2] = (m00 * m11 - m01 * m01) / det
+                sc = 1.0 / det
+                if bound:
+                    sc *= min(1.0, _sym_lambda_min(m00, m01, m02, m11, m12, m22, 3))
+                c12 = m01 * m02 - m00 * m12
+                Lm[i, 0, 0] = c00 * sc
+                Lm[i, 0, 1] = c01 * sc
+                Lm[i, 0, 2] = c02 * sc
+                Lm[i, 1, 0] = c01 * sc
+                Lm[i, 1, 1] = (m00 * m22 - m02 * m02) * sc
+                Lm[i, 1, 2] = c12 * sc
+                Lm[i, 2, 0] = c02 * sc
+                Lm[i, 2, 1] = c12 * sc
+                Lm[i, 2, 2] = (m00 * m11 - m01 * m01) * sc
 
 
 _RENORM = dual(_renorm_impl)
@@ -354,11 +388,26 @@ def identity_correction(nf):
     return Lm
 
 
-def renormalisation(x, nf, indptr, indices, lengths, h, V, det_min=0.05, out=None):
-    """Per-fluid-particle correction L_i = M_i⁻¹ (see :func:`_renorm_impl`) as (nf, 3, 3).
+def renormalisation(x, nf, indptr, indices, lengths, h, V, det_min=0.05, out=None,
+                    bound=True):
+    """Per-fluid-particle correction L_i as (nf, 3, 3): M_i⁻¹ (see :func:`_renorm_impl`),
+    with ``bound`` (the engine's form) scaled by min(1, λ_min(M_i)).
+
+    Why the bound.  In the surface layer M_i loses its normal second moment (λ_min ≈ ½
+    at a flat surface, ≈ 0.55 at the tips of a stretched drop), so M_i⁻¹ amplifies the
+    normal pressure gradient 1.6–2×, while the PPE's Laplacian (Eqs. 5–7) does not: the
+    projection then over-corrects the normal velocity of those particles, and the
+    divergence left after one projection, T = I − D G A⁻¹ (D the divergence of
+    the PPE's right-hand side, G the pressure gradient, A the PPE matrix), has an
+    eigenvalue below −1: an odd–even-in-time mode that grows every step (σ = 0 elliptical
+    drop, Δx = 0.05, t = 0.0066: −1.36; clipping L's eigenvalues at 1.5: −1.16; with the
+    bound: −0.73, symmetric form −0.76; :func:`isph.stability.projection_spectrum`).  A scalar factor keeps the virial of
+    the pressure pair forces isotropic (−Σ V p M L̃ᵀ = −Σ V (s p) I), so the renormalised form still carries no
+    surface tension of its own, and leaves L untouched where every eigenvalue of M is
+    ≥ 1 (in the bulk of a lattice λ_min(M) = 0.9999: L changes by 10⁻⁴).  ``bound=False``: the plain inverse (unstable; kept for the analysis).
     ``det_min``: threshold on det M_i (1 for a full kernel, ½ᵈ⁻¹…½ᵈ at a flat surface)."""
     if not (det_min > 0):
         raise ValueError(f"det_min must be > 0, got {det_min!r}")
     Lm = np.empty((nf, 3, 3)) if out is None else out
-    _RENORM(indptr[nf], x, nf, indptr, indices, lengths, h, V, det_min, Lm)
+    _RENORM(indptr[nf], x, nf, indptr, indices, lengths, h, V, det_min, bool(bound), Lm)
     return Lm
