@@ -22,21 +22,25 @@ ratio to s_ll (Eq. 24), P_v is that of the new s_ll.
 Measured (table below; 2D 32 rows to t = 10, 3D 14 rows to t = 6):
 
     2D symmetric     h/Δx 2.5 0.449 | 2.75 0.552 | 3.0 0.475 | 3.25 0.534 | 3.5 0.498 | 3.75 0.545
-    2D renormalised  h/Δx            2.75 0.900 | 3.0 0.891 | 3.25 0.858 |            3.75 0.892
-    3D (h/Δx 3)      symmetric 0.434, renormalised 0.845
+    2D renormalised  h/Δx            2.75 1.020 | 3.0 0.953 | 3.25 1.017 |            3.75 1.019
+    3D (h/Δx 3)      symmetric 0.434, renormalised 1.046
 
 The pressure part is −0.48 σ (2D) and −0.61 σ (3D) at every h/Δx with the symmetric
 form and 0 with the renormalised one; the pair part moves with h/Δx (2D: 0.93–1.03 σ
-symmetric, 0.86–0.90 σ renormalised; 3D 1.05 σ symmetric) as the relaxed surface layer fits the cut-off.
-Slab size: 24 / 32 / 48 rows give 0.539 / 0.545 / 0.564 (symmetric) and 0.874 / 0.892 /
-0.891 (renormalised) at h/Δx = 3.75 — ``chi_spread`` 0.013 and 0.009.
+symmetric, 0.95–1.02 σ renormalised; 3D 1.05 σ either) as the relaxed surface layer fits
+the cut-off.  (The renormalised rows before the eigenvalue bound of
+:func:`isph.forces.renormalisation` were 0.86–0.90 in 2D and 0.845 in 3D: the unbounded
+M⁻¹ opened the outer layers to ≈ 1.2 Δx.)
+Slab size: 24 / 32 / 48 rows give 0.539 / 0.545 / 0.564 (symmetric) and 1.020 / 1.019 /
+1.028 (renormalised) at h/Δx = 3.75 — ``chi_spread`` 0.013 and 0.004.
 
 What it buys (2D oscillating drop, h/Δx = 3.75, period error against Eq. 26,
 Kirkwood–Buff → slab): symmetric +51 % → +12.4 % (A/Δx = 20), +38 % → +5.0 % (40);
-renormalised +10.8 % → +4.9 % (20), +10.2 % → +4.0 % (40).  Static drop (L/Δx = 32):
-Laplace jump −56 % → −20 %.  The rest is the curved interface relaxing differently
-from the flat one (σ from the period 0.91–0.92 σ at A/Δx = 40 with either form) and,
-for Δp, the virial term: P_v is 25× Δp there, so 0.3 % in P_v is 8 % in Δp.
+renormalised +5.8 % → +6.5 % (20), +0.2 % → +1.8 % (40) — with χ ≈ 1 a 2 % correction.
+Static drop (L/Δx = 32): Laplace jump symmetric −56 % → −20 %, renormalised +6.0 % →
++2.8 %.  What is left for the symmetric form is the curved interface relaxing
+differently from the flat one and, for Δp, the virial term: P_v is 25× Δp there, so
+0.3 % in P_v is 8 % in Δp.
 
 The table ``isph/data/sigma_calibration.csv`` is written by
 

@@ -25,8 +25,12 @@ def test_table_covers_the_validated_settings():
                 (3, 3.0, "renormalised")]:
         assert key in have, key
     for r in rows:
-        # the relaxed interface carries less than the lattice σ in every measured case
-        assert 0.3 < r["chi"] < 1.0, r
+        # symmetric: the pressure's own stress (−0.48 σ 2D, −0.61 σ 3D) halves σ;
+        # renormalised: the pair part alone, within 6 % of the lattice's σ
+        if r["pressure_gradient"] == "symmetric":
+            assert 0.3 < r["chi"] < 0.6, r
+        else:
+            assert 0.9 < r["chi"] < 1.06, r
         assert r["chi_sd"] >= 0.0 and r["n_frames"] >= 3
 
 

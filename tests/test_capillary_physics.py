@@ -189,12 +189,14 @@ def test_capillary_rise_matches_jurin(rise):
 
 # ---------------------------------------------------------------- renormalised pressure force
 # numerics.pressure_gradient = renormalised (isph/forces.py): the pressure pair forces'
-# virial is isotropic, so the pressure adds no surface tension.  What is left of the
-# deficit is the relaxed surface structure: the outer two particle layers of the slab open
-# to 1.24 Δx and 1.19 Δx (symmetric form: 0.86 Δx, 1.14 Δx), and the pair force's own
-# Kirkwood–Buff σ on that structure drops to 0.80 σ (h/Δx = 3; 0.88–0.91 σ at 2.75, 3.25,
-# 3.75).  Measured drop σ from the period: 0.90 / 0.87 / 0.82 / 0.82 σ at h/Δx = 2.75 /
-# 3 / 3.25 / 3.75 (A/Δx = 20), 0.82 σ at A/Δx = 40, 0.80 σ in 3D (A/Δx = 20, h/Δx = 3).
+# virial is isotropic, so the pressure adds no surface tension, and with the bounded
+# L = M⁻¹ · min(1, λ_min(M)) (tests/test_stability.py) the relaxed slab's surface layers
+# stay close to the lattice: the Kirkwood–Buff σ of Eqs. 20–21 comes out 1.02 σ on the
+# 2D slab (h/Δx = 3.75; 0.95–1.02 at 2.75–3.25) and 1.05 σ in 3D (h/Δx = 3).  (The plain
+# M⁻¹ opened those layers to ≈ 1.2 Δx and gave 0.86–0.90 σ, and was unstable.)  Measured
+# drop period errors against Eq. 26, h/Δx = 3.75, Kirkwood–Buff s_ll: +5.8 % (A/Δx = 20),
+# +0.2 ± 1.5 % (A/Δx = 40); 3D +6.4 % (A/Δx = 20, h/Δx = 3); static-drop Laplace jump
+# +6.0 % at L/Δx = 32 (+2.8 % with fluid.sigma_model: slab).
 
 RENORM = {"numerics.pressure_gradient": "renormalised"}
 
@@ -210,11 +212,13 @@ def slab_renorm(tmp_path_factory):
 
 def test_renormalised_pressure_force_carries_no_surface_tension(slab_renorm):
     """Virial of the renormalised pressure pair forces is −Σ V p I: its σ is zero up to
-    round-off (symmetric form: −0.48 σ), and the bulk pressure is still −P_v (1 %)."""
+    round-off (symmetric form: −0.48 σ), the bulk pressure is still −P_v (1 %), and the
+    mechanical σ is the pair force's, within 10 % of σ (measured 0.960 σ at this short
+    t = 2; the calibration's t = 10 slab at h/Δx = 3: 0.953 σ; plain M⁻¹: 0.80 σ)."""
     r = METRICS["laplace"](slab_renorm)
     assert abs(r["sigma_pressure"]) < 1e-9
     assert abs(r["virial_error"]) < 0.01
-    assert r["sigma_mechanical"] > 0.75  # measured 0.80 σ (symmetric: 0.48 σ)
+    assert r["sigma_mechanical"] == pytest.approx(1.0, abs=0.10)
 
 
 @pytest.fixture(scope="module")
@@ -223,31 +227,46 @@ def drop20_renorm(tmp_path_factory):
                 **{"numerics.dx": 0.1, "numerics.t_end": 6.6, "output.every": 0.04}, **RENORM)
 
 
-def test_renormalised_pressure_force_restores_most_of_sigma(drop20, drop20_renorm):
-    """Same drop, both forms: the renormalised period error is under a third of the
-    symmetric one (measured +10.8 % against +51 %; σ from the period 0.81 σ vs 0.44 σ)."""
+def test_renormalised_pressure_force_restores_sigma(drop20, drop20_renorm):
+    """Same drop, both forms: the renormalised period error is under a fifth of the
+    symmetric one and within 10 % (measured +5.8 % against +51 %; σ from the period
+    0.89 σ vs 0.44 σ)."""
     sym = METRICS["oscillation"](drop20)
     ren = METRICS["oscillation"](drop20_renorm)
     assert ren["overdamped"] is False and ren["n_periods"] >= 1.5
-    assert abs(ren["period_error"]) < abs(sym["period_error"]) / 3.0
-    assert ren["sigma_measured"] > 0.75
+    assert abs(ren["period_error"]) < abs(sym["period_error"]) / 5.0
+    assert abs(ren["period_error"]) < 0.10
+    assert ren["sigma_measured"] > 0.85
 
 
-@pytest.mark.xfail(strict=True, reason="renormalised: period +10.8 % at A/Δx = 20 (+10.2 % at "
-                   "40): the relaxed surface layers open to ≈ 1.2 Δx and the pair force's own σ "
-                   "falls to ≈ 0.82 σ; see the comment above")
-def test_renormalised_drop_period_matches_rayleigh(drop20_renorm):
-    r = METRICS["oscillation"](drop20_renorm)
-    assert abs(r["period_error"]) < 0.10
+def test_renormalised_drop_period_within_two_percent_at_a40(tmp_path):
+    """The issue's target (2D drop, A/Δx = 40, h/Δx = 3.75: period within 2 % of Eq. 26)
+    with the paper's own s_ll (Kirkwood–Buff) — measured +0.2 % ± 1.5 % (≈ 20 s).  Not a
+    converged value: A/Δx = 80 reads +3.2 % ± 0.3 % (README, issue-3 table)."""
+    p = _run(tmp_path, "osc40_r", {"scene": "oscillating_drop"},
+             **{"numerics.dx": 0.05, "numerics.t_end": 6.6, "output.every": 0.04}, **RENORM)
+    r = METRICS["oscillation"](p)
+    assert r["overdamped"] is False and r["n_periods"] >= 2.5
+    assert abs(r["period_error"]) < 0.02
+
+
+def test_renormalised_static_drop_laplace_jump(tmp_path):
+    """Young–Laplace within 5 % (issue target) at L/Δx = 32, h/Δx = 3.75, with s_ll from
+    the relaxed slab (χ = 1.019): measured +2.8 % (Kirkwood–Buff s_ll: +6.0 %; symmetric
+    form −20 % / −56 %) (≈ 30 s)."""
+    p = _run(tmp_path, "static_rs", {"scene": "static_drop"},
+             **{"numerics.t_end": 10.0, "fluid.sigma_model": "slab"}, **RENORM)
+    r = METRICS["laplace"](p)
+    assert abs(r["error"]) < 0.05
 
 
 # ---------------------------------------------------------------- fluid.sigma_model: slab
 # s_ll from σ/χ, χ the mechanical σ of the relaxed flat slab (isph/calibration.py; 2D,
-# h/Δx = 3.75: 0.545 symmetric, 0.892 renormalised).  Measured period errors against
+# h/Δx = 3.75: 0.545 symmetric, 1.019 renormalised).  Measured period errors against
 # Eq. 26 (2D, h/Δx = 3.75; Kirkwood–Buff → slab): symmetric +51 % → +12.4 % (A/Δx = 20),
-# +38 % → +5.0 % (40); renormalised +10.8 % → +4.9 % (20), +10.2 % → +4.0 % (40).  What
-# is left is the drop's interface relaxing differently from the flat slab's (σ from the
-# period 0.91–0.92 σ at A/Δx = 40 with either form).
+# +38 % → +5.0 % (40); renormalised +5.8 % → +6.5 % (20), +0.2 % → +1.8 % (40): for the
+# renormalised form χ ≈ 1 and the slab model is a 2 % correction; what is left at
+# A/Δx = 20 is resolution (the drop's interface is 5 kernel radii across).
 
 SLAB = {"fluid.sigma_model": "slab"}
 
@@ -262,24 +281,22 @@ def drop20_slab(tmp_path_factory):
 
 
 def test_slab_sigma_model_removes_most_of_the_period_error(drop20, drop20_renorm, drop20_slab):
-    """Same drops with s_ll from σ/χ: the period error falls to under a third (symmetric,
-    measured +51 % → +12.4 %) and under a half (renormalised, +10.8 % → +4.9 %), and the
-    calibrated σ from the period is within 25 % (symmetric) and 10 % (renormalised) of
-    the σ asked for (measured 0.79 σ and 0.91 σ)."""
+    """Same drops with s_ll from σ/χ: the symmetric period error falls to under a third
+    (measured +51 % → +12.4 %, σ from the period 0.79 σ); the renormalised one, whose χ
+    is 1.02, moves by less than 2 % (+5.8 % → +6.5 %, σ 0.88 σ)."""
     sym, ren = METRICS["oscillation"](drop20), METRICS["oscillation"](drop20_renorm)
     s_sym = METRICS["oscillation"](drop20_slab["symmetric"])
     s_ren = METRICS["oscillation"](drop20_slab["renormalised"])
     for r in (s_sym, s_ren):
         assert r["overdamped"] is False and r["n_periods"] >= 1.5
     assert abs(s_sym["period_error"]) < abs(sym["period_error"]) / 3.0
-    assert abs(s_ren["period_error"]) < abs(ren["period_error"]) / 2.0
+    assert abs(s_ren["period_error"] - ren["period_error"]) < 0.02
     assert abs(s_sym["sigma_ratio"] - 1.0) < 0.25
-    assert abs(s_ren["sigma_ratio"] - 1.0) < 0.10
+    assert abs(s_ren["sigma_ratio"] - 1.0) < 0.15
 
 
-@pytest.mark.xfail(strict=True, reason="slab-calibrated, renormalised: period +4.9 % at "
-                   "A/Δx = 20 (+4.0 % at 40): the curved drop's interface carries 0.91–0.92 "
-                   "of the flat slab's σ; see the comment above")
-def test_slab_calibrated_drop_period_within_two_percent(drop20_slab):
-    r = METRICS["oscillation"](drop20_slab["renormalised"])
-    assert abs(r["period_error"]) < 0.02
+@pytest.mark.xfail(strict=True, reason="renormalised, A/Δx = 20: period +5.8 % (KB), +6.5 % "
+                   "(slab): resolution — +0.2 % / +1.8 % at A/Δx = 40; see the comment above")
+def test_drop_period_within_two_percent_at_a20(drop20_slab, drop20_renorm):
+    for p in (drop20_slab["renormalised"], drop20_renorm):
+        assert abs(METRICS["oscillation"](p)["period_error"]) < 0.02
