@@ -237,6 +237,7 @@ laplace:                       # static drop: Young-Laplace jump sigma/R (2D), 2
     set: {numerics.t_end: 6.0, output.every: 0.2}
     grid:
       resolution: [16, 32]
+      numerics.pressure_gradient: [symmetric, renormalised]
       fluid.sigma_model: [kirkwood_buff, slab]
   paper:
     set: {numerics.t_end: 10.0, output.every: 0.1}
@@ -356,8 +357,8 @@ bridge:
     # contact-angle sweep at dx = 1.5 um (90 degrees is `search`)
     search_theta60: {dx: 1.5e-6, v_min: 0.05, set: {wall.contact_angle_deg: 60.0}}
     search_theta120: {dx: 1.5e-6, v_min: 0.05, set: {wall.contact_angle_deg: 120.0}}
-    # the same search with the renormalised pressure force (effective sigma ~0.85 instead
-    # of ~0.46 of the set value; see README "Status")
+    # the same search with the renormalised pressure force (see README "Status"; the
+    # results in results/bridge_study were run before its eigenvalue bound, session 6)
     search_renorm: {dx: 1.5e-6, v_min: 0.05, set: {numerics.pressure_gradient: renormalised}}
     # the renormalised resolution study (session 4): 0.344, 0.367, 0.417 m/s at dx = 1.5,
     # 1.25, 1 um - not converged either (results/bridge_study/README.md)

@@ -439,28 +439,33 @@ def fig_table1(t1):
 # ------------------------------------------------------------------ Laplace, engine
 def fig_laplace(df, records):
     """Static drop: (a) pressure jump Δp at rest (late-frame mean ± standard error)
-    against Young–Laplace σ/R (2σ/R in 3D) for each resolution (one series per dimension
-    and ``fluid.sigma_model``); (b) Δp(t)/Δp_exact, to
+    against Young–Laplace σ/R (2σ/R in 3D) for each resolution (one series per dimension,
+    ``numerics.pressure_gradient`` and ``fluid.sigma_model``); (b) Δp(t)/Δp_exact, to
     show the drop has settled."""
-    fig, (ax, axt) = plt.subplots(1, 2, figsize=(7.6, 3.0))
+    fig, (ax, axt) = plt.subplots(1, 2, figsize=(8.6, 3.4))
     d = df.copy()
     if "dim" not in d:
         d["dim"] = 2
     if "fluid.sigma_model" not in d:
         d["fluid.sigma_model"] = "kirkwood_buff"
+    if "numerics.pressure_gradient" not in d:
+        d["numerics.pressure_gradient"] = "symmetric"
     x = d["resolution"] if "resolution" in d else np.arange(len(d))
-    groups = sorted({(int(a), b) for a, b in zip(d["dim"], d["fluid.sigma_model"])})
-    for k, (dim, model) in enumerate(groups):
-        sel = (d["dim"] == dim) & (d["fluid.sigma_model"] == model)
+    groups = sorted({(int(a), b, c) for a, b, c in zip(d["dim"], d["numerics.pressure_gradient"],
+                                                       d["fluid.sigma_model"])})
+    for k, (dim, form, model) in enumerate(groups):
+        sel = ((d["dim"] == dim) & (d["fluid.sigma_model"] == model)
+               & (d["numerics.pressure_gradient"] == form))
         err = d["laplace.dp_err"][sel] / d["reference"][sel] if "laplace.dp_err" in d else None
-        lab = f"{dim}D" + (", s from σ/χ (slab)" if model == "slab" else "")
-        ax.errorbar(x[sel], d["measured"][sel] / d["reference"][sel], yerr=err, fmt="os"[k % 2],
+        lab = (f"{dim}D {form}" + (", s from σ/χ (slab)" if model == "slab" else ""))
+        ax.errorbar(x[sel], d["measured"][sel] / d["reference"][sel], yerr=err, fmt="os^v"[k % 4],
                     color=f"C{k}", capsize=3, label=lab)
+    ax.axhspan(0.95, 1.05, color="0.9", zorder=0, label="target ±5 %")
     ax.axhline(1.0, color="k", ls="--", lw=0.8, label="Young–Laplace")
     ax.set_xlabel("L/Δx")
     ax.set_ylabel("Δp / Δp_exact")
     ax.set_title("(a) static drop: Laplace pressure jump")
-    ax.legend()
+    ax.legend(fontsize=7)
     for k, (_, row) in enumerate(d.iterrows()):
         m = records.get(row["run"], {}).get("laplace") or {}
         if "dp_series" in m and m.get("dp_exact"):
@@ -471,7 +476,7 @@ def fig_laplace(df, records):
     axt.set_ylabel("Δp(t) / Δp_exact")
     axt.set_ylim(-1, 3)
     axt.set_title("(b) pressure jump over time")
-    axt.legend()
+    axt.legend(fontsize=5)
     fig.tight_layout()
     return fig
 
