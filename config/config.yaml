@@ -43,6 +43,7 @@ aliases:
   numerics.dt_safety: dts
   numerics.free_surface: fs
   numerics.pressure_gradient: pg
+  numerics.wall_pressure: wp
   fluid.sigma_model: sm
   numerics.dx: dx
   fluid.sigma: sigma
@@ -173,6 +174,9 @@ contact_angle:                 # Figs. 7 and 8: sessile drops at angles from Eq.
   target: 5.0                  # degrees
   quick:
     set: {resolution: 10, numerics.t_end: 10.0, output.every: 0.2}
+    grid:                      # the paper's mirror wall vs the wetting-deficit wall pressure
+      numerics.pressure_gradient: [symmetric, renormalised]
+      numerics.wall_pressure: [mirror, deficit]
     cases:                     # dewetting drops get gravity (Bond 0.1), as in the paper
       - {dim: 2, wall.contact_angle_deg: 30}
       - {dim: 2, wall.contact_angle_deg: 60}

@@ -98,6 +98,13 @@ CORE: dict[str, Param] = {
                                         "is isotropic, so the pressure adds no spurious surface "
                                         "tension — see isph/forces.py)",
                                         choices=("symmetric", "renormalised")),
+    "numerics.wall_pressure": Param("mirror", "choice", "-",
+                                    "pressure of wall/solid particles: mirror (the liquid's, "
+                                    "plus hydrostatic: Neumann ∂p/∂n = ρ(g − a_w)·n) or deficit "
+                                    "(also carries the pairwise force's wetting deficit "
+                                    "s_ls − s_ll, so liquid rests at the lattice spacing from "
+                                    "the wall instead of ≈ 2Δx at 90° — see isph/pressure.py)",
+                                    choices=("mirror", "deficit")),
     "numerics.kappa_clip": Param(True, "bool", "-", "Nair–Tomar model: drop the p_o coupling of "
                                  "particles whose kernel is overfull (κ − Σc > 0), which keeps the "
                                  "PPE matrix diagonally dominant; false = paper's Eq. 6 as printed"),

@@ -103,13 +103,18 @@ def _chunks(nnz):
 
 
 def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu, eps2,
-                      s_ll, s_ls, g, out, buf):
+                      s_ll, s_ls, g, out, buf, fdef):
     """out[i] = a*_i for fluid i; out[i] = force on SOLID particle i (N); else 0.
-    buf: (chunks, N, 3) scratch."""
+    buf: (chunks, N, 3) scratch.  fdef: (nf, 3) — the wetting deficit of fluid i, the pair
+    acceleration that the wall and solid neighbours lack against liquid ones,
+    Σ_{b ∉ liquid} F_{s_ls − s_ll}(r_ab)/m r̂_ab (:mod:`isph.pressure`, ``wall_pressure:
+    deficit``); or (1, 3), not written."""
     n, d = x.shape
     nchunk = buf.shape[0]
     L0, L1, L2 = lengths[0], lengths[1], lengths[2]
     cv = V * (2.0 * mu / rho)
+    want_def = fdef.shape[0] == nf and nf > 0
+    sdef = s_ls - s_ll
     for c in prange(nchunk):
         b = buf[c]
         for i in range(n):
@@ -126,6 +131,9 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
             acc0 = 0.0
             acc1 = 0.0
             acc2 = 0.0
+            def0 = 0.0
+            def1 = 0.0
+            def2 = 0.0
             for k in range(indptr[i], indptr[i + 1]):
                 j = indices[k]
                 if j < i:
@@ -145,6 +153,11 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
                 t0 = visc * (vi0 - vel[j, 0]) + pf * dx0
                 t1 = visc * (vi1 - vel[j, 1]) + pf * dx1
                 t2 = visc * (vi2 - vel[j, 2]) + pf * dx2 if d == 3 else 0.0
+                if want_def and kj != FLUID and r > 0.0:
+                    fd = pair_force_fast(r, h, sdef) / (m * r)
+                    def0 += fd * dx0
+                    def1 += fd * dx1
+                    def2 += fd * dx2
                 acc0 += t0
                 acc1 += t1
                 acc2 += t2
@@ -155,6 +168,10 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
             b[i, 0] += acc0
             b[i, 1] += acc1
             b[i, 2] += acc2
+            if want_def:
+                fdef[i, 0] = def0
+                fdef[i, 1] = def1
+                fdef[i, 2] = def2
     for i in prange(n):
         ki = kind[i]
         for a in range(d):
@@ -173,20 +190,29 @@ _NONPRESSURE = dual(_nonpressure_impl)
 
 
 def _nonpressure(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu, eps2,
-                 s_ll, s_ls, g, out):
-    """Non-pressure accelerations (see module docstring) into ``out`` (N, d)."""
+                 s_ll, s_ls, g, out, fdef=None):
+    """Non-pressure accelerations (see module docstring) into ``out`` (N, d); with
+    ``fdef`` (nf, 3) also each fluid particle's wetting deficit (:func:`_nonpressure_impl`)."""
     nnz = indptr[nf]
     buf = np.empty((_chunks(nnz), x.shape[0], 3))
+    if fdef is None:
+        fdef = _NO_DEFICIT
     _NONPRESSURE(nnz // 2, x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu,
-                 eps2, s_ll, s_ls, g, out, buf)
+                 eps2, s_ll, s_ls, g, out, buf, fdef)
 
 
-def _pressure_acc_impl(x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o, gw, Lm,
+_NO_DEFICIT = np.zeros((1, 3))  # (1, 3): "not asked for" (never written)
+
+
+def _pressure_acc_impl(x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o, gw, fdef, Lm,
                        renorm, out, buf):
-    """out[i] = a^p_i for fluid i; force on SOLID particle i (N); else 0."""
+    """out[i] = a^p_i for fluid i; force on SOLID particle i (N); else 0.  fdef (nf, 3):
+    the wetting deficit that the wall pressure carries (``wall_pressure: deficit``), or
+    (1, 3): none."""
     n, d = x.shape
     nchunk = buf.shape[0]
     L0, L1, L2 = lengths[0], lengths[1], lengths[2]
+    use_def = fdef.shape[0] == nf and nf > 0
     for c in prange(nchunk):
         b = buf[c]
         for i in range(n):
@@ -197,6 +223,9 @@ def _pressure_acc_impl(x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o,
             xi0 = x[i, 0]
             xi1 = x[i, 1]
             xi2 = x[i, 2] if d == 3 else 0.0
+            e0 = fdef[i, 0] if use_def else 0.0
+            e1 = fdef[i, 1] if use_def else 0.0
+            e2 = fdef[i, 2] if use_def else 0.0
             pi = p[i] - p_o
             Li = Lm[i] if renorm else Lm[0]
             acc0 = 0.0
@@ -220,6 +249,11 @@ def _pressure_acc_impl(x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o,
                     if d == 3:
                         gd -= gw[j, 2] * dx2
                     pj = pi + rho * gd
+                    if use_def:
+                        # + rho fdef_i.(r_j - r_i), never below min(mirror, p_o): the
+                        # deficit does not turn the wall into a suction cup
+                        dd = -(e0 * dx0 + e1 * dx1 + e2 * dx2)
+                        pj = max(pj + rho * dd, min(pj, 0.0))
                 if not renorm:
                     coef = -m * (pi + pj) / (rho * rho) * fr
                     t0 = coef * dx0
@@ -269,14 +303,16 @@ _PRESSURE_ACC = dual(_pressure_acc_impl)
 
 
 def _pressure_acc(x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o, gw, Lm, out,
-                  renorm=True):
+                  renorm=True, fdef=None):
     """Pressure accelerations (see module docstring) into ``out`` (N, d).
     ``Lm`` (nf, 3, 3): per-fluid-particle gradient correction (:func:`renormalisation`);
     ``renorm=False``: the paper's symmetric form, ``Lm`` not read (it may be (1, 3, 3))."""
     nnz = indptr[nf]
     buf = np.empty((_chunks(nnz), x.shape[0], 3))
+    if fdef is None:
+        fdef = _NO_DEFICIT
     _PRESSURE_ACC(nnz // 2, x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o, gw,
-                  Lm, bool(renorm), out, buf)
+                  fdef, Lm, bool(renorm), out, buf)
 
 
 @njit

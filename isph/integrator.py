@@ -136,6 +136,9 @@ class Simulation:
                        clip=cfg["numerics.kappa_clip"])
         self.p_o = cfg["numerics.p_ambient"]
         self.renormalise = cfg["numerics.pressure_gradient"] == "renormalised"
+        # wetting deficit per fluid particle (numerics.wall_pressure: deficit), else None
+        self.fdef = (np.zeros((self.nf, 3)) if cfg["numerics.wall_pressure"] == "deficit"
+                     else None)
         # L = M⁻¹ per fluid particle, only where it is used (72 B a particle)
         self._Lm = (np.empty((self.nf, 3, 3)) if self.renormalise
                     else forces.identity_correction(1))
@@ -178,7 +181,7 @@ class Simulation:
         out = np.empty_like(st.x)
         forces._nonpressure(st.x, vel, st.kind, self.nf, self.indptr, self.indices,
                             self.lengths, d.h, d.m, d.V, d.rho, d.mu, d.eps ** 2,
-                            d.s_ll, d.s_ls, d.g, out)
+                            d.s_ll, d.s_ls, d.g, out, fdef=self.fdef)
         return out
 
     def _pressure_acc(self, p):
@@ -189,7 +192,7 @@ class Simulation:
                                    d.h, d.V, out=self._Lm)
         forces._pressure_acc(st.x, p, st.kind, self.nf, self.indptr, self.indices,
                              self.lengths, d.h, d.m, d.rho, self.p_o, self.gw, self._Lm, out,
-                             renorm=self.renormalise)
+                             renorm=self.renormalise, fdef=self.fdef)
         return out
 
     def _initial_forces(self):
@@ -226,7 +229,7 @@ class Simulation:
         st = self.state
         t0 = time.perf_counter()
         self.ppe.assemble(st.x, u_star, st.kind, self.nf, self.indptr, self.indices,
-                          self.lengths, self.gw, dt_half)
+                          self.lengths, self.gw, dt_half, fdef=self.fdef)
         t0 = self.timings.add("ppe_assemble", t0)
         pf = self.ppe.solve(st.p)
         self.timings.add("ppe_solve", t0)

@@ -293,13 +293,29 @@ def _final_frame(path):
     return last
 
 
+_VARIANT_AXES = ("numerics.pressure_gradient", "numerics.wall_pressure")
+
+
+def _variant(row):
+    """Short label of a run's pressure-force / wall-pressure axes ('' if the study has none)."""
+    parts = []
+    pg, wp = row.get("numerics.pressure_gradient"), row.get("numerics.wall_pressure")
+    if isinstance(pg, str):
+        parts.append("renorm." if pg == "renormalised" else "symm.")
+    if isinstance(wp, str):
+        parts.append(f"{wp} wall")
+    return ", ".join(parts)
+
+
 def fig7_profiles(df, records, h5):
     """Fig. 7: sessile-drop profiles at the end of each run (3D: the slice |y| < Δx), on
     one scale per dimension, titled with the measured angle (paper's method) and, in
-    brackets, the angle expected from Eq. 24; runs that did not end ``ok`` say so."""
+    brackets, the angle expected from Eq. 24; runs that did not end ``ok`` say so.  With
+    ``numerics.pressure_gradient`` / ``numerics.wall_pressure`` axes, one row of panels
+    per variant."""
     from .kinds import FLUID
-    rows = df.sort_values(["dim", "wall.contact_angle_deg"] if "dim" in df
-                          else ["wall.contact_angle_deg"])
+    keys = [k for k in _VARIANT_AXES if k in df] + (["dim"] if "dim" in df else [])
+    rows = df.sort_values(keys + ["wall.contact_angle_deg"])
     n = len(rows)
     ncol = min(n, 5)
     nrow = int(math.ceil(n / ncol))
@@ -347,7 +363,9 @@ def fig7_profiles(df, records, h5):
         note = "" if row["status"] == "ok" else f", {row['status']}"
         if row["status"] == "ok" and f.any() and x[f, -1].min() > 1.5 * dx:
             note = ", off the wall"
-        ax.set_title(f"{dim}D: {label} ({exp:g}°){note}", fontsize=8)
+        var = _variant(row)
+        ax.set_title(f"{dim}D{' ' + var if var else ''}: {label} ({exp:g}°){note}",
+                     fontsize=7 if var else 8)
         ax.tick_params(labelsize=6)
         ax.grid(False)
     fig.suptitle("Sessile drops: measured contact angle (expected, Eq. 24)", fontsize=9)
@@ -361,27 +379,29 @@ def fig8_angle_time(df, records, angles=(30, 60)):
     d = df
     if "dim" in d and (d["dim"] == 3).any():
         d = d[d["dim"] == 3]
-    fig, ax = plt.subplots(figsize=(4.6, 3.2))
+    fig, ax = plt.subplots(figsize=(5.2, 3.6))
     dim = int(d["dim"].iloc[0]) if "dim" in d else 2
     shown = 0
     for k, th in enumerate(angles):
         sel = d[d["wall.contact_angle_deg"] == th]
         if sel.empty:
             continue
-        row = sel.iloc[0]
-        s = _series(records.get(row["run"], {}), "contact_angle")
-        if s is None:
-            continue
-        ax.plot(s["t"], s["angle"], color=f"C{k}", label=f"θ = {th}° (Eq. 24)")
         ax.axhline(th, color=f"C{k}", ls="--", lw=0.8)
-        shown += 1
+        for v, (_, row) in enumerate(sel.iterrows()):
+            s = _series(records.get(row["run"], {}), "contact_angle")
+            if s is None:
+                continue
+            var = _variant(row)
+            ax.plot(s["t"], s["angle"], color=f"C{k}", ls=("-", ":", "-.", (0, (5, 1)))[v % 4],
+                    lw=1.0, label=f"θ = {th}° (Eq. 24){', ' + var if var else ''}")
+            shown += 1
     if not shown:
         _empty(ax, "no contact-angle series")
     ax.set_xlabel("t")
     ax.set_ylabel("contact angle [deg]")
     ax.set_ylim(0, 180)
     ax.set_title(f"Contact angle of a {dim}D sessile drop over time")
-    ax.legend(loc="upper right")
+    ax.legend(loc="upper right", fontsize=6)
     fig.tight_layout()
     return fig
 

@@ -25,6 +25,25 @@ so that the wall terms are known and move to the right-hand side, and walls hold
 hydrostatic fluid exactly.  The same per-pair wall pressure is used in the pressure
 gradient, which makes fluid → wall forces exact reactions.
 
+``numerics.wall_pressure: deficit`` adds the wetting deficit of the pairwise force to
+that Neumann condition, ∂p/∂n = ρ (g − a_w + f_a)·n:
+
+    p_b = p_a + ρ (g − a_b + f_a)·(r_b − r_a) ,   f_a = Σ_{b wall/solid} F_{s_ls − s_ll}(r_ab)/m r̂_ab ,
+
+f_a the pair acceleration that particle a's wall neighbours lack against a liquid
+continuation of the same lattice (Eq. 12 with strength s_ls − s_ll; zero for s_ls =
+s_ll and without surface tension).  Why: a wall of the mirror kind acts on the liquid as
+liquid would (its pressure is the liquid's, ≈ −P_v) except that it pulls with s_ls
+instead of s_ll, so the first rows feel a net pull away from the wall, f_a, that no
+pressure gradient answers (the Neumann condition fixes ∂p/∂n = ρg·n); they lift until
+the kernel deficiency of the gap lowers their pressure: a 90° sessile drop's first row
+rests 2.1 Δx from the wall particles instead of Δx, and the drop pulls its base in
+(cap-fit angle 126°).  With f_a in ∂p/∂n the pressure gradient that balances the pull
+is part of the solution, and the liquid keeps the lattice spacing (flat 2D layer, rows
+at 0.98–1.11 Δx for θ = 10°–150°, measured).  Only the deficit enters, not the
+particle's whole a*: with all of a* (a Neumann condition in the projection's sense)
+the wall also cancels the liquid's own restoring forces and the layer drifts into it.
+
 Projection: with velocity Verlet the pressure acceleration enters the velocity with
 weight Δt/2, so the PPE reads L(p) = ∇·u* / (Δt/2), ∇·u_a = −(1/ρ_a) Σ m_b u_ab·∇_aW_ab.
 
@@ -131,7 +150,7 @@ _UPPER = dual(_upper_scan)
 
 
 def _assemble_impl(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, kap, mode,
-                   gw, p_o, dt_half, ksum_full, threshold, clip, hptr, hidx, hcoef, diag,
+                   gw, fdef, p_o, dt_half, ksum_full, threshold, clip, hptr, hidx, hcoef, diag,
                    rhs, deficiency, flagged, buf, own, write_idx):
     """Each pair once, from the row of its lower index (a fluid–wall pair from the fluid
     row); the symmetric sums (Σc over fluid neighbours, the divergence, the heuristic
@@ -141,6 +160,7 @@ def _assemble_impl(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, 
     nchunk = buf.shape[0]
     L0, L1, L2 = lengths[0], lengths[1], lengths[2]
     cc = V * (2.0 / rho)
+    use_def = fdef.shape[0] == nf and nf > 0
     # heuristic flags first (kernel sum), so rows can eliminate flagged neighbours
     if mode == 2:
         w0 = kernels.w(0.0, h, d)
@@ -172,6 +192,9 @@ def _assemble_impl(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, 
             vi1 = vel[i, 1]
             vi2 = vel[i, 2] if d == 3 else 0.0
             fi = mode == 2 and flagged[i]
+            e0 = fdef[i, 0] if use_def else 0.0
+            e1 = fdef[i, 1] if use_def else 0.0
+            e2 = fdef[i, 2] if use_def else 0.0
             pos = hptr[i]
             for k in range(indptr[i], indptr[i + 1]):
                 j = indices[k]
@@ -207,10 +230,10 @@ def _assemble_impl(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, 
                     pos += 1
                 else:
                     sum_w += c
-                    # p_i - p_j = -rho (g - a_j).(r_j - r_i) = rho (g - a_j).r_ij
-                    gdot = gw[j, 0] * dx0 + gw[j, 1] * dx1
+                    # p_i - p_j = -rho (g - a_j + fdef_i).(r_j - r_i) = rho (...).r_ij
+                    gdot = (gw[j, 0] + e0) * dx0 + (gw[j, 1] + e1) * dx1
                     if d == 3:
-                        gdot += gw[j, 2] * dx2
+                        gdot += (gw[j, 2] + e2) * dx2
                     wall_rhs += c * rho * gdot
             bb[i, 0] += sum_f
             bb[i, 1] += div
@@ -484,7 +507,13 @@ class PPE:
         self._hcoef = np.empty(0)
         self._hidx = np.empty(0, dtype=np.int32)
 
-    def assemble(self, x, vel, kind, nf, indptr, indices, lengths, gw, dt_half):
+    def assemble(self, x, vel, kind, nf, indptr, indices, lengths, gw, dt_half, fdef=None):
+        """Assemble A and b for fluid rows 0..nf−1 (Eqs. 5–7).  ``gw`` (N, 3): g − a_b per
+        particle (the hydrostatic part of the wall pressure); ``fdef`` (nf, 3) or None:
+        the wetting deficit each fluid particle's wall pressure also carries (module doc,
+        ``numerics.wall_pressure: deficit``)."""
+        if fdef is None:
+            fdef = np.zeros((1, 3))
         nnz = int(indptr[nf])
         if self._hptr.shape[0] != nf + 1:
             self._hptr = np.zeros(nf + 1, dtype=np.int64)
@@ -519,7 +548,7 @@ class PPE:
         own = np.empty((nf, 2))
         _ASSEMBLE(
             nnz // 2, x, vel, kind, nf, indptr, indices, lengths, self.h, self.V, self.rho,
-            self.eps ** 2, self.kappa, MODES[self.mode], gw, self.p_o, dt_half,
+            self.eps ** 2, self.kappa, MODES[self.mode], gw, fdef, self.p_o, dt_half,
             self.ksum_full, self.threshold, self.clip, hptr, self.hidx, self.hcoef,
             self.diag, self.rhs, self.deficiency, self.flagged, buf, own, own_idx)
         self.hptr, self.ibase, self.nf = hptr, ibase, nf

@@ -163,6 +163,52 @@ def test_sessile_drop_shape_matches_eq24(sessile):
     assert abs(r60["angle_capfit_late_mean"] - 60.0) < 3.0
 
 
+# ---------------------------------------------------------------- numerics.wall_pressure: deficit
+# The mirror wall (Neumann ∂p/∂n = ρ g·n) pushes with the liquid's full pressure but pulls
+# with s_ls only; the first rows lift off until the kernel deficiency of the gap lowers their
+# pressure (isph/pressure.py).  With the wetting deficit in the Neumann condition they stay
+# at the lattice spacing.  Measured (2D, R₀/Δx = 20, h/Δx = 3.75, t = 15, renormalised;
+# mirror → deficit): 60°: paper's method 74.6° → 60.7°, cap fit 88.8° → 75.4°, standoff
+# 1.51 → 0.84 Δx; 90°: 95.5° → 82.8°, 125.9° → 102.6°, 2.13 → 0.97 Δx; 30°: 39.8°, cap fit
+# 50.9°, 0.98 Δx.  Its cost: 4–6 liquid particles at the contact lines sink more than Δx/2
+# into the wall's top rows (30°, 60°; none at 90°), where the liquid pressure is near p_o
+# and the lowered wall pressure no longer holds them out.
+
+def _sessile90(tmp_path, name, **over):
+    return _run(tmp_path, name, {"scene": "sessile_drop", "wall": {"contact_angle_deg": 90.0}},
+                **{"numerics.dx": 0.1, "numerics.h_ratio": 3.0, "numerics.t_end": 6.0,
+                   "output.every": 0.2, "numerics.pressure_gradient": "renormalised", **over})
+
+
+def test_deficit_wall_pressure_keeps_the_liquid_at_the_lattice_spacing(tmp_path):
+    """90° sessile drop, R₀/Δx = 10 (≈ 10 s for both): the first row rests within 0.3 Δx of
+    the lattice spacing (measured 0.85 Δx; mirror wall 1.89 Δx) and the drop's shape moves
+    toward Eq. 24 (cap fit 99.7°; mirror 122.4°)."""
+    mirror = METRICS["contact_angle"](_sessile90(tmp_path, "s90_mirror"))
+    deficit = METRICS["contact_angle"](_sessile90(tmp_path, "s90_def",
+                                                  **{"numerics.wall_pressure": "deficit"}))
+    assert mirror["wall_standoff"] > 1.6
+    assert abs(deficit["wall_standoff"] - 1.0) < 0.3
+    assert not deficit["detached"]
+    assert abs(deficit["angle_capfit_late_mean"] - 90.0) < abs(mirror["angle_capfit_late_mean"]
+                                                               - 90.0) / 2.0
+
+
+def test_deficit_wall_pressure_is_the_mirror_without_surface_tension(tmp_path):
+    """With s_ll = s_ls = 0 the deficit vanishes: a hydrostatic tank runs to the same state
+    (the wall pressure clamp at p_o never acts on a column under gravity)."""
+    out = {}
+    for wp in ("mirror", "deficit"):
+        cfg = config.resolve({"scene": "hydrostatic_tank"},
+                             {"gravity": [0.0, -9.81], "numerics.t_end": 0.05, "fluid.mu": 0.5,
+                              "output.every": 0.05, "numerics.wall_pressure": wp})
+        status, msg, sim = run(cfg, out=None, progress=False)
+        assert status == "ok", msg
+        out[wp] = sim.state
+    np.testing.assert_array_equal(out["mirror"].x, out["deficit"].x)
+    np.testing.assert_array_equal(out["mirror"].p, out["deficit"].p)
+
+
 @pytest.fixture(scope="module")
 def rise(tmp_path_factory):
     """Capillary rise, w = 1 mm at Δx = 0.125 mm (8 particles across), h/Δx = 3.5, a

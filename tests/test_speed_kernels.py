@@ -17,6 +17,7 @@ from isph import capillary, forces, kernels, neighbors, pressure
 from isph._numba import FLAGS
 from isph.kinds import FLUID, SOLID, WALL
 from isph.neighbors import Box, NeighborSearch, brute_force_neighbors
+from isph.capillary import pair_force
 
 
 # ----------------------------------------------------------------------- neighbours
@@ -139,9 +140,22 @@ def _ref_nonpressure(x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, eps2, s_ll, s
     return out
 
 
-def _ref_pressure_acc(x, p, kind, nf, ip, ind, L, h, m, rho, p_o, gw):
+def _ref_deficit(x, kind, nf, ip, ind, L, h, m, s):
+    """Σ over wall/solid neighbours of F_s(r)/m r̂ (Eq. 12), s = s_ls − s_ll."""
+    out = np.zeros((nf, x.shape[1]))
+    for i in range(nf):
+        js, r, rn = _pairs(x, i, ip, ind, L)
+        keep = kind[js] != FLUID
+        F = np.array([pair_force(a, h, s) for a in rn[keep]])
+        out[i] = ((F / (m * rn[keep]))[:, None] * r[keep]).sum(0)
+    return out
+
+
+def _ref_pressure_acc(x, p, kind, nf, ip, ind, L, h, m, rho, p_o, gw, fdef=None):
     n, d = x.shape
     out = np.zeros_like(x)
+    if fdef is None:
+        fdef = np.zeros((nf, 3))
     for i in range(n):
         if kind[i] not in (FLUID, SOLID):
             continue
@@ -150,10 +164,13 @@ def _ref_pressure_acc(x, p, kind, nf, ip, ind, L, h, m, rho, p_o, gw):
             keep = kind[js] == FLUID
             js, r, rn = js[keep], r[keep], rn[keep]
             pj = p[js] - p_o
-            pi = pj + rho * (r @ gw[i])
+            mir = pj + rho * (gw[i][None, :] * r).sum(1)
+            pi = np.maximum(mir + rho * (fdef[js, :d] * r).sum(1), np.minimum(mir, 0.0))
         else:
             pi = np.full(len(js), p[i] - p_o)
-            pj = np.where(kind[js] == FLUID, p[js] - p_o, pi - rho * (r * gw[js]).sum(1))
+            mir = pi - rho * (gw[js] * r).sum(1)
+            pw = np.maximum(mir - rho * (fdef[i, :d][None, :] * r).sum(1), np.minimum(mir, 0.0))
+            pj = np.where(kind[js] == FLUID, p[js] - p_o, pw)
         coef = -m * (pi + pj) / rho ** 2 * _fr(rn, h, d)
         acc = (coef[:, None] * r).sum(0)
         out[i] = acc if kind[i] == FLUID else m * acc
@@ -172,21 +189,36 @@ def test_symmetric_force_kernels_match_row_references(dim, periodic):
     ref = _ref_nonpressure(x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, eps2, s_ll, s_ls, g)
     p = np.random.default_rng(1).normal(0, 50.0, len(x))
     refp = _ref_pressure_acc(x, p, kind, nf, ip, ind, L, h, m, rho, 3.0, gw)
+    refd = _ref_deficit(x, kind, nf, ip, ind, L, h, m, s_ls - s_ll)
+    fd3 = np.zeros((nf, 3))
+    fd3[:, :dim] = refd
+    refpd = _ref_pressure_acc(x, p, kind, nf, ip, ind, L, h, m, rho, 3.0, gw, fd3)
+    assert np.abs(refd).max() > 0 and np.abs(refpd - refp).max() > 0
     Lm = forces.identity_correction(nf)
     for variant in (0, 1):  # serial, parallel, each with 1 and CHUNKS buffers
         for nchunk in (1, forces.CHUNKS):
             out = np.empty_like(x)
             buf = np.empty((nchunk, len(x), 3))
+            fdef = np.full((nf, 3), np.nan)
             forces._NONPRESSURE[variant](x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, eps2,
-                                         s_ll, s_ls, g, out, buf)
+                                         s_ll, s_ls, g, out, buf, fdef)
             assert np.abs(out - ref).max() < 1e-12 * np.abs(ref).max()
+            assert np.abs(fdef[:, :dim] - refd).max() < 1e-12 * np.abs(refd).max()
+            assert np.all(fdef[:, dim:] == 0.0)
             forces._PRESSURE_ACC[variant](x, p, kind, nf, ip, ind, L, h, m, rho, 3.0, gw,
-                                          Lm, False, out, buf)
+                                          forces._NO_DEFICIT, Lm, False, out, buf)
             assert np.abs(out - refp).max() < 1e-12 * np.abs(refp).max()
+            # the deficit enters the wall pressure as an extra hydrostatic-like gradient
+            forces._PRESSURE_ACC[variant](x, p, kind, nf, ip, ind, L, h, m, rho, 3.0, gw,
+                                          np.ascontiguousarray(fdef), Lm, False, out, buf)
+            assert np.abs(out - refpd).max() < 1e-12 * np.abs(refpd).max()
 
 
-def _ref_matrix(x, v, kind, nf, ip, ind, L, h, V, rho, eps2, kap, gw, dt_half, p_o):
+def _ref_matrix(x, v, kind, nf, ip, ind, L, h, V, rho, eps2, kap, gw, dt_half, p_o,
+                fdef=None):
     d = x.shape[1]
+    if fdef is None:
+        fdef = np.zeros((nf, d))
     A = np.zeros((nf, nf))
     b = np.zeros(nf)
     for i in range(nf):
@@ -195,7 +227,7 @@ def _ref_matrix(x, v, kind, nf, ip, ind, L, h, V, rho, eps2, kap, gw, dt_half, p
         c = V * (2 / rho) * rn ** 2 * fr / (rn ** 2 + eps2)
         div = -V * (((v[i] - v[js]) * r).sum(1) * fr).sum()
         fl = js < nf
-        wall_rhs = (c[~fl] * rho * (gw[js[~fl]] * r[~fl]).sum(1)).sum()
+        wall_rhs = (c[~fl] * rho * ((gw[js[~fl]] + fdef[i, :d]) * r[~fl]).sum(1)).sum()
         D = min(kap - c.sum(), 0.0)
         A[i, js[fl]] = c[fl]
         A[i, i] = -(c[fl].sum() + D)
@@ -220,6 +252,15 @@ def test_upper_triangle_ppe_matches_dense_reference(dim, partitioned):
     assert np.abs(ppe.rhs - b).max() < 1e-12 * np.abs(b).max()
     p = ppe.solve(np.zeros(nf))
     assert np.abs(A @ p - b).max() < 1e-9 * np.abs(b).max()
+    # numerics.wall_pressure: deficit — the wetting deficit joins g − a_w in the wall rhs
+    fdef = np.zeros((nf, 3))
+    fdef[:, :dim] = np.random.default_rng(5).normal(0.0, 3.0, (nf, dim))
+    ppe.assemble(x, v, kind, nf, ip, ind, L, gw, 1e-3, fdef=fdef)
+    A2, b2 = _ref_matrix(x, v, kind, nf, ip, ind, L, h, ppe.V, 1000.0, ppe.eps ** 2,
+                         ppe.kappa, gw, 1e-3, 2.0, fdef=fdef)
+    assert np.array_equal(ppe.matrix().toarray(), M)  # the matrix does not change
+    assert np.abs(ppe.rhs - b2).max() < 1e-12 * np.abs(b2).max()
+    assert np.abs(b2 - b).max() > 1e-6 * np.abs(b).max()
 
 
 def test_pcg_does_not_depend_on_thread_count():
