@@ -43,6 +43,12 @@ is part of the solution, and the liquid keeps the lattice spacing (flat 2D layer
 at 0.98–1.11 Δx for θ = 10°–150°, measured).  Only the deficit enters, not the
 particle's whole a*: with all of a* (a Neumann condition in the projection's sense)
 the wall also cancels the liquid's own restoring forces and the layer drifts into it.
+Experimental: the time step collapses in the capillary rise (Δx 0.0625 mm, h/Δx 3.5,
+w 0.5 mm, renormalised: at t = 0.0099 s, the fastest particle at the meniscus centre
+4 Δx from the walls) and in the liquid-bridge settling (Δx 1.5 µm); applying the
+deficit to the first row only (weight 1 at ≤ Δx from a wall particle, 0 from 2Δx)
+keeps the rise running but compresses the flat layer's first row to 0.78 Δx and opens
+1.78 Δx behind it.  Not fixed (session 6).
 
 Projection: with velocity Verlet the pressure acceleration enters the velocity with
 weight Δt/2, so the PPE reads L(p) = ∇·u* / (Δt/2), ∇·u_a = −(1/ρ_a) Σ m_b u_ab·∇_aW_ab.
