@@ -103,9 +103,9 @@ CORE: dict[str, Param] = {
                                     "plus hydrostatic: Neumann ∂p/∂n = ρ(g − a_w)·n) or deficit "
                                     "(also carries the pairwise force's wetting deficit "
                                     "s_ls − s_ll, so liquid rests at the lattice spacing from "
-                                    "the wall instead of ≈ 2Δx at 90° — see isph/pressure.py; "
-                                    "experimental: unstable in capillary_rise at Δx 0.0625 mm "
-                                    "and in liquid_bridge at Δx 1.5 µm)",
+                                    "the wall instead of ≈ 2Δx at 90°; faded out at free "
+                                    "surfaces; experimental: the capillary rise at Δx 0.0625 mm "
+                                    "still goes unstable — see isph/pressure.py)",
                                     choices=("mirror", "deficit")),
     "numerics.kappa_clip": Param(True, "bool", "-", "Nair–Tomar model: drop the p_o coupling of "
                                  "particles whose kernel is overfull (κ − Σc > 0), which keeps the "

@@ -203,6 +203,48 @@ def _nonpressure(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu, e
 
 _NO_DEFICIT = np.zeros((1, 3))  # (1, 3): "not asked for" (never written)
 
+DEFICIT_FILL = (0.85, 0.95)  # kernel fill over which the deficit's weight rises 0 → 1
+
+
+def _fill_weight_impl(x, nf, indptr, indices, lengths, h, V, ksum_full, lo, hi, fdef):
+    """Scale fdef[i] by the kernel fill of fluid i (Σ_b V W_ab over liquid, wall and
+    solid neighbours, self included, over the full lattice's): 0 below ``lo``, 1 above
+    ``hi``, linear between.  Each iteration writes only its own row."""
+    d = x.shape[1]
+    L0, L1, L2 = lengths[0], lengths[1], lengths[2]
+    w0 = kernels.w(0.0, h, d)
+    for i in prange(nf):
+        s = w0
+        xi0 = x[i, 0]
+        xi1 = x[i, 1]
+        xi2 = x[i, 2] if d == 3 else 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            dx0 = min_image(xi0 - x[j, 0], L0)
+            dx1 = min_image(xi1 - x[j, 1], L1)
+            dx2 = min_image(xi2 - x[j, 2], L2) if d == 3 else 0.0
+            s += kernels.w(math.sqrt(dx0 * dx0 + dx1 * dx1 + dx2 * dx2), h, d)
+        fill = V * s / ksum_full
+        wgt = min(1.0, max(0.0, (fill - lo) / (hi - lo)))
+        fdef[i, 0] *= wgt
+        fdef[i, 1] *= wgt
+        fdef[i, 2] *= wgt
+
+
+_FILL_WEIGHT = dual(_fill_weight_impl)
+
+
+def deficit_fill_weight(x, nf, indptr, indices, lengths, h, V, ksum_full, fdef,
+                        fill=DEFICIT_FILL):
+    """Weight the wetting deficit ``fdef`` (nf, 3) in place by each particle's kernel fill:
+    the deficit's Neumann condition is applied where the kernel is full (the liquid
+    beside the wall) and faded out at free surfaces (contact lines, menisci), where it
+    made the time step collapse (:mod:`isph.pressure`)."""
+    lo, hi = fill
+    if not 0.0 < lo < hi:
+        raise ValueError(f"fill must be 0 < lo < hi, got {fill!r}")
+    _FILL_WEIGHT(indptr[nf], x, nf, indptr, indices, lengths, h, V, ksum_full, lo, hi, fdef)
+
 
 def _pressure_acc_impl(x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o, gw, fdef, Lm,
                        renorm, out, buf):

@@ -182,6 +182,9 @@ class Simulation:
         forces._nonpressure(st.x, vel, st.kind, self.nf, self.indptr, self.indices,
                             self.lengths, d.h, d.m, d.V, d.rho, d.mu, d.eps ** 2,
                             d.s_ll, d.s_ls, d.g, out, fdef=self.fdef)
+        if self.fdef is not None:
+            forces.deficit_fill_weight(st.x, self.nf, self.indptr, self.indices, self.lengths,
+                                       d.h, d.V, self.ppe.ksum_full, self.fdef)
         return out
 
     def _pressure_acc(self, p):

@@ -40,15 +40,22 @@ the kernel deficiency of the gap lowers their pressure: a 90° sessile drop's fi
 rests 2.1 Δx from the wall particles instead of Δx, and the drop pulls its base in
 (cap-fit angle 126°).  With f_a in ∂p/∂n the pressure gradient that balances the pull
 is part of the solution, and the liquid keeps the lattice spacing (flat 2D layer, rows
-at 0.98–1.11 Δx for θ = 10°–150°, measured).  Only the deficit enters, not the
+at 0.98–1.11 Δx for θ = 10°–150° without the fade below; 1.11 / 1.10 / 1.01 Δx at
+10° / 30° / 90° with it).  Only the deficit enters, not the
 particle's whole a*: with all of a* (a Neumann condition in the projection's sense)
 the wall also cancels the liquid's own restoring forces and the layer drifts into it.
-Experimental: the time step collapses in the capillary rise (Δx 0.0625 mm, h/Δx 3.5,
-w 0.5 mm, renormalised: at t = 0.0099 s, the fastest particle at the meniscus centre
-4 Δx from the walls) and in the liquid-bridge settling (Δx 1.5 µm); applying the
-deficit to the first row only (weight 1 at ≤ Δx from a wall particle, 0 from 2Δx)
-keeps the rise running but compresses the flat layer's first row to 0.78 Δx and opens
-1.78 Δx behind it.  Not fixed (session 6).
+The deficit is faded out where the kernel is not full (weight 0 below a kernel fill of
+0.85, 1 above 0.95, :func:`isph.forces.deficit_fill_weight`): applied everywhere, it made
+the time step collapse at free surfaces near walls — the capillary rise's meniscus
+(Δx 0.0625 mm, w 0.5 mm, t = 0.0099 s) and the liquid-bridge settling (Δx 1.5 µm,
+3.6 µs) — and it sank ~5 contact-line particles into the wall.  The fade keeps the
+standoff fix (flat layer 1.01 Δx at 90°; sessile 0.95–1.07 Δx) but gives back part of
+the angle correction at the contact line (60°: paper's method 61.0° without the fade,
+68.5° with it, mirror 74.6°; R₀/Δx = 20, renormalised).  Applying the deficit to the
+first row only instead compressed that row to 0.78 Δx and opened 1.78 Δx behind it.
+Experimental: with the fade the capillary rise (Δx 0.0625 mm, w 0.5 mm, renormalised)
+still collapses, later (t = 0.085 s of 0.3 s), and a 150° flat layer without gravity
+leaves the wall (it stayed at 1.09 Δx without the fade).
 
 Projection: with velocity Verlet the pressure acceleration enters the velocity with
 weight Δt/2, so the PPE reads L(p) = ∇·u* / (Δt/2), ∇·u_a = −(1/ρ_a) Σ m_b u_ab·∇_aW_ab.

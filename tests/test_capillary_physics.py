@@ -166,13 +166,15 @@ def test_sessile_drop_shape_matches_eq24(sessile):
 # ---------------------------------------------------------------- numerics.wall_pressure: deficit
 # The mirror wall (Neumann ∂p/∂n = ρ g·n) pushes with the liquid's full pressure but pulls
 # with s_ls only; the first rows lift off until the kernel deficiency of the gap lowers their
-# pressure (isph/pressure.py).  With the wetting deficit in the Neumann condition they stay
-# at the lattice spacing.  Measured (2D, R₀/Δx = 20, h/Δx = 3.75, t = 15, renormalised;
-# mirror → deficit): 60°: paper's method 74.6° → 60.7°, cap fit 88.8° → 75.4°, standoff
-# 1.51 → 0.84 Δx; 90°: 95.5° → 82.8°, 125.9° → 102.6°, 2.13 → 0.97 Δx; 30°: 39.8°, cap fit
-# 50.9°, 0.98 Δx.  Its cost: 4–6 liquid particles at the contact lines sink more than Δx/2
-# into the wall's top rows (30°, 60°; none at 90°), where the liquid pressure is near p_o
-# and the lowered wall pressure no longer holds them out.
+# pressure (isph/pressure.py).  With the wetting deficit in the Neumann condition (faded out
+# where the kernel is not full: contact lines, menisci) they stay at the lattice spacing.
+# Measured (2D, R₀/Δx = 20, h/Δx = 3.75, t = 15, renormalised; mirror → deficit): 60°:
+# paper's method 74.6° → 68.5°, cap fit 88.8° → 83.1°, standoff 1.51 → 0.95 Δx; 90°:
+# 95.5° → 99.2°, 125.9° → 115.3°, 2.13 → 1.07 Δx; 30°: 43.6°, 53.8°, 0.99 Δx (5 particles
+# sink into the wall's top row at 30°, none at 60° and 90°).  Without the fade the angles
+# read 40.3° / 61.0° / 83.0° but the time step collapsed in the capillary rise (Δx 0.0625 mm)
+# and in the liquid-bridge settling.
+
 
 def _sessile90(tmp_path, name, **over):
     return _run(tmp_path, name, {"scene": "sessile_drop", "wall": {"contact_angle_deg": 90.0}},
@@ -182,16 +184,27 @@ def _sessile90(tmp_path, name, **over):
 
 def test_deficit_wall_pressure_keeps_the_liquid_at_the_lattice_spacing(tmp_path):
     """90° sessile drop, R₀/Δx = 10 (≈ 10 s for both): the first row rests within 0.3 Δx of
-    the lattice spacing (measured 0.85 Δx; mirror wall 1.89 Δx) and the drop's shape moves
-    toward Eq. 24 (cap fit 99.7°; mirror 122.4°)."""
+    the lattice spacing (measured 1.20 Δx; mirror wall 1.89 Δx) and the drop's shape moves
+    toward Eq. 24 (cap fit 108.4°; mirror 122.4°)."""
     mirror = METRICS["contact_angle"](_sessile90(tmp_path, "s90_mirror"))
     deficit = METRICS["contact_angle"](_sessile90(tmp_path, "s90_def",
                                                   **{"numerics.wall_pressure": "deficit"}))
     assert mirror["wall_standoff"] > 1.6
     assert abs(deficit["wall_standoff"] - 1.0) < 0.3
-    assert not deficit["detached"]
-    assert abs(deficit["angle_capfit_late_mean"] - 90.0) < abs(mirror["angle_capfit_late_mean"]
-                                                               - 90.0) / 2.0
+    assert not deficit["detached"] and deficit["n_below_wall_max"] == 0
+    assert deficit["angle_capfit_late_mean"] < mirror["angle_capfit_late_mean"] - 8.0
+
+
+def test_deficit_wall_pressure_is_stable_in_the_bridge_settling(tmp_path):
+    """Liquid-bridge scene, Δx = 1.5 µm, 12 µs of settling (≈ 20 s): without the fade at
+    free surfaces the time step collapsed at 3.6 µs."""
+    cfg = config.resolve({"scene": "liquid_bridge"},
+                         {"numerics.dx": 1.5e-6, "geometry.gap": 1.6e-5,
+                          "initial.settle_time": 1.0e-5, "numerics.t_end": 1.2e-5,
+                          "output.every": 2e-6, "numerics.pressure_gradient": "renormalised",
+                          "numerics.wall_pressure": "deficit"})
+    status, msg, _ = run(cfg, out=None, progress=False)
+    assert status == "ok", msg
 
 
 def test_deficit_wall_pressure_is_the_mirror_without_surface_tension(tmp_path):

@@ -333,3 +333,21 @@ def test_serial_and_parallel_steps_are_bitwise_equal(monkeypatch):
         numba.set_num_threads(old)
     for a, b in zip(*states):
         assert np.array_equal(a, b)
+
+
+def test_deficit_fill_weight_fades_at_free_surfaces():
+    """Full kernel (lattice interior, walls counted as neighbours): weight 1, the deficit
+    is kept; a corner particle of the block (kernel about a quarter full): weight 0."""
+    x, v, kind, nf, ip, ind, L, h, dx, gw = _scene(2, False)
+    V = dx ** 2
+    ksum = pressure.lattice_kernel_sum(2, dx, h)
+    fdef = np.ones((nf, 3))
+    forces.deficit_fill_weight(x, nf, ip, ind, L, h, V, ksum, fdef)
+    assert np.all((fdef >= 0.0) & (fdef <= 1.0))
+    assert np.all(fdef[:, 0] == fdef[:, 1])
+    corner = np.argmin(np.linalg.norm(x[:nf] - x[:nf].max(0), axis=1))
+    centre = np.argmin(np.linalg.norm(x[:nf] - np.array([0.6, 0.45]), axis=1))
+    assert fdef[corner, 0] == 0.0
+    assert fdef[centre, 0] == 1.0
+    with pytest.raises(ValueError, match="fill"):
+        forces.deficit_fill_weight(x, nf, ip, ind, L, h, V, ksum, fdef, fill=(0.9, 0.8))
