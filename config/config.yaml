@@ -364,6 +364,9 @@ bridge:
     # the same search with the renormalised pressure force (see README "Status"; the
     # results in results/bridge_study were run before its eigenvalue bound, session 6)
     search_renorm: {dx: 1.5e-6, v_min: 0.05, set: {numerics.pressure_gradient: renormalised}}
+    # session 6: bounded renormalisation + the (experimental) wetting-deficit wall pressure
+    search_deficit: {dx: 1.5e-6, v_min: 0.05, set: {numerics.pressure_gradient: renormalised,
+                                                     numerics.wall_pressure: deficit}}
     # the renormalised resolution study (session 4): 0.344, 0.367, 0.417 m/s at dx = 1.5,
     # 1.25, 1 um - not converged either (results/bridge_study/README.md)
     dx1.25_renorm: {dx: 1.25e-6, bracket: [0.2, 0.8], v_min: 0.05, runtime: 300, mem_mb: 3000,
