@@ -364,7 +364,9 @@ bridge:
     # the same search with the renormalised pressure force (see README "Status"; the
     # results in results/bridge_study were run before its eigenvalue bound, session 6)
     search_renorm: {dx: 1.5e-6, v_min: 0.05, set: {numerics.pressure_gradient: renormalised}}
-    # session 6: bounded renormalisation + the (experimental) wetting-deficit wall pressure
+    # session 6: bounded renormalisation + the (experimental) wetting-deficit wall pressure;
+    # measured: 0.25 and 0.5 m/s rupture (by detachment), 0.0625-0.125 m/s go unstable
+    # (time step collapse at 149-261 us, after contact): no v_c
     search_deficit: {dx: 1.5e-6, v_min: 0.05, set: {numerics.pressure_gradient: renormalised,
                                                      numerics.wall_pressure: deficit}}
     # the renormalised resolution study (session 4): 0.344, 0.367, 0.417 m/s at dx = 1.5,
