@@ -34,6 +34,14 @@ def test_table_covers_the_validated_settings():
         assert r["chi_sd"] >= 0.0 and r["n_frames"] >= 3
 
 
+@pytest.mark.xfail(strict=True, reason="no longer true with the bounded renormalised form: "
+                   "its rows read χ = 0.953-1.046 (2D 1.020 / 0.953 / 1.017 / 1.019 at h/Δx "
+                   "2.75 / 3 / 3.25 / 3.75, 3D 1.046); the plain M⁻¹'s were 0.845-0.900")
+def test_relaxed_interface_carries_less_than_the_lattice_sigma():
+    for r in calibration.read_table():
+        assert r["chi"] < 1.0, r
+
+
 def test_missing_combination_is_a_config_error_naming_the_key():
     with pytest.raises(ConfigError, match="fluid.sigma_model"):
         calibration.lookup(2, 1.9, "symmetric")

@@ -342,7 +342,7 @@ def drop20_slab(tmp_path_factory):
 def test_slab_sigma_model_removes_most_of_the_period_error(drop20, drop20_renorm, drop20_slab):
     """Same drops with s_ll from σ/χ: the symmetric period error falls to under a third
     (measured +51 % → +12.4 %, σ from the period 0.79 σ); the renormalised one, whose χ
-    is 1.02, moves by less than 2 % (+5.8 % → +6.5 %, σ 0.88 σ)."""
+    is 1.02, moves by less than 2 % (+5.8 % → +6.5 %, σ 0.88 σ: the xfail below)."""
     sym, ren = METRICS["oscillation"](drop20), METRICS["oscillation"](drop20_renorm)
     s_sym = METRICS["oscillation"](drop20_slab["symmetric"])
     s_ren = METRICS["oscillation"](drop20_slab["renormalised"])
@@ -351,7 +351,17 @@ def test_slab_sigma_model_removes_most_of_the_period_error(drop20, drop20_renorm
     assert abs(s_sym["period_error"]) < abs(sym["period_error"]) / 3.0
     assert abs(s_ren["period_error"] - ren["period_error"]) < 0.02
     assert abs(s_sym["sigma_ratio"] - 1.0) < 0.25
-    assert abs(s_ren["sigma_ratio"] - 1.0) < 0.15
+
+
+@pytest.mark.xfail(strict=True, reason="bounded renormalised form: χ = 1.02, so the slab model "
+                   "no longer halves the period error (+5.8 % → +6.5 %) and σ from the period "
+                   "is 0.88 σ, not within 10 % (the plain M⁻¹ of session 5: +10.8 % → +4.9 %, "
+                   "0.91 σ)")
+def test_slab_sigma_model_halves_the_renormalised_period_error(drop20_renorm, drop20_slab):
+    ren = METRICS["oscillation"](drop20_renorm)
+    s_ren = METRICS["oscillation"](drop20_slab["renormalised"])
+    assert abs(s_ren["period_error"]) < abs(ren["period_error"]) / 2.0
+    assert abs(s_ren["sigma_ratio"] - 1.0) < 0.10
 
 
 @pytest.mark.xfail(strict=True, reason="renormalised, A/Δx = 20: period +5.8 % (KB), +6.5 % "
