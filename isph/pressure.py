@@ -656,7 +656,13 @@ class PPE:
                                                     self.hcoef, nf, thr)
         ks = kept.sum()
         c = full.sum() / ks if ks != 0.0 else 1.0
-        dvals = self.diag + full - c * kept
+        # P's diagonal: the row's free-surface/wall part D_a = A_aa + Σ_b A_ab plus its
+        # scaled kept coupling, but at least half its full coupling: a particle with no
+        # (or few) neighbours inside AUX_RADIUS — a meniscus particle in a wall's
+        # standoff gap, say — would otherwise give P a zero (or tiny) row, a singular P
+        # and an indefinite V-cycle (CG breakdown in the capillary rise at Δx 0.0625 mm).
+        # Rows with at least half the mean near share are unchanged (bitwise).
+        dvals = (self.diag + full) + np.maximum(-(c * kept), -0.5 * full)
         U = sp.coo_matrix((c * vals, (rows, cols)), shape=(nf, nf))
         return (U + U.T + sp.diags(dvals)).tocsr()
 

@@ -183,3 +183,25 @@ def test_preconditioner_combinations_rejected(over, match):
     from isph import config
     with pytest.raises(config.ConfigError, match=match):
         config.resolve({"scene": "elliptical_drop"}, over)
+
+
+def test_aux_matrix_stays_definite_where_no_near_neighbour_is_kept(monkeypatch):
+    """A particle with no neighbour inside AUX_RADIUS and no free-surface part (a meniscus
+    particle in a wall's standoff gap) gave the auxiliary matrix a zero row: P singular, the
+    V-cycle indefinite, CG breakdown (capillary rise, Δx 0.0625 mm, t = 0.0104 s).  With
+    AUX_RADIUS below the spacing every row is such a row: P must still be positive
+    definite (its diagonal at least half the row's full coupling) and the AMG-CG solve
+    must converge to the Jacobi solution."""
+    from isph import pressure
+    x, ppe = _disc(2, 1.0, 0.05, 3.0, preconditioner="amg")
+    ppe.tol = 1e-10
+    ppe.rhs[:] = -1.0 + 0.5 * x[:, 0]
+    monkeypatch.setattr(pressure, "AUX_RADIUS", 0.5)
+    P = ppe.aux_matrix()
+    assert P.nnz == P.shape[0]  # nothing kept: diagonal only
+    A = ppe.matrix()
+    full = np.asarray(A.sum(axis=1)).ravel() - A.diagonal()  # Σ_b A_ab (negative)
+    assert np.all(P.diagonal() >= 0.5 * np.abs(full) - 1e-12 * A.diagonal())
+    assert P.diagonal().min() > 0
+    p = ppe.solve(np.zeros(len(x)))
+    assert np.linalg.norm(ppe.rhs - A @ p) < 1e-10 * np.linalg.norm(ppe.rhs)
