@@ -51,7 +51,6 @@ The table ``isph/data/sigma_calibration.csv`` is written by
 from __future__ import annotations
 
 import argparse
-import csv
 import math
 import os
 import sys
@@ -61,6 +60,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import tables
 from .config import ConfigError
 
 TABLE = Path(__file__).with_name("data") / "sigma_calibration.csv"
@@ -103,20 +103,8 @@ def _check(dim, h_ratio, pressure_gradient):
 
 def read_table(path=TABLE):
     """Rows of the calibration table as dicts (numbers converted)."""
-    if not Path(path).exists():
-        return []
-    out = []
-    with open(path, newline="") as f:
-        for row in csv.DictReader(f):
-            r = dict(row)
-            for k in FIELDS:
-                if k == "pressure_gradient":
-                    continue
-                v = r.get(k, "")
-                r[k] = None if v in ("", None) else (int(v) if k in ("dim", "rows", "n_frames")
-                                                     else float(v))
-            out.append(r)
-    return out
+    return tables.read_rows(path, FIELDS, text=("pressure_gradient",),
+                            ints=("dim", "rows", "n_frames"))
 
 
 def _is_row(r, dim, h_ratio, pressure_gradient):
@@ -203,14 +191,7 @@ def write_row(row, path=TABLE):
             if not _is_row(r, row["dim"], row["h_ratio"], row["pressure_gradient"])]
     rows.append(row)
     rows.sort(key=lambda r: (r["dim"], r["pressure_gradient"], r["h_ratio"]))
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=FIELDS)
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: ("" if r.get(k) is None else
-                            (f"{r[k]:.6g}" if isinstance(r[k], float) else r[k]))
-                        for k in FIELDS})
+    tables.write_rows(path, rows, FIELDS)
 
 
 def main(argv=None):
