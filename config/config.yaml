@@ -18,6 +18,7 @@ studies:
   - sigma_scaling
   - drop_3d
   - contact_angle
+  - wetting
   - capillary_rise
   - laplace
   - stability
@@ -49,6 +50,7 @@ aliases:
   fluid.sigma: sigma
   fluid.rho: rho
   wall.contact_angle_deg: theta
+  wall.wetting_model: wm
   resolution: res
   dim: d
   gravity: g
@@ -198,6 +200,37 @@ contact_angle:                 # Figs. 7 and 8: sessile drops at angles from Eq.
     threads: 16
     mem_mb: 16000
     runtime: 2880
+
+wetting:                       # macroscopic (cap-fit) angle: Eq. 24 vs the calibrated wall
+  scene: sessile_drop          # (isph/wetting.py: s_ls/s_ll tabulated at R0/dx = 20;
+  length: 1.0                  #  here R0/dx = 10, an independent size)
+  metrics: [contact_angle]
+  columns:
+    measured: contact_angle.angle_capfit_late_mean
+    reference: contact_angle.angle_expected
+    error: contact_angle.error_capfit_late_deg
+  target: 3.0                  # degrees (issue 3)
+  quick:
+    set: {resolution: 10, numerics.t_end: 10.0, output.every: 0.2,
+          numerics.pressure_gradient: renormalised}
+    grid:
+      wall.wetting_model: [eq24, calibrated]
+    cases:
+      - {dim: 2, wall.contact_angle_deg: 30}
+      - {dim: 2, wall.contact_angle_deg: 60}
+      - {dim: 2, wall.contact_angle_deg: 90}
+      - {dim: 2, wall.contact_angle_deg: 120}
+  paper:
+    set: {resolution: 40, numerics.t_end: 15.0, output.every: 0.1,
+          numerics.pressure_gradient: renormalised}
+    grid:
+      wall.wetting_model: [eq24, calibrated]
+    cases:
+      - {dim: 2, wall.contact_angle_deg: 30}
+      - {dim: 2, wall.contact_angle_deg: 60}
+      - {dim: 2, wall.contact_angle_deg: 90}
+      - {dim: 2, wall.contact_angle_deg: 120}
+    runtime: 240
 
 capillary_rise:                # Table 1: rise in a 2D slot, theta = 30 deg
   scene: capillary_rise        # water-like liquid, sigma chosen so Jurin(0.5 mm) = 5.01 mm

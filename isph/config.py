@@ -132,6 +132,14 @@ CORE: dict[str, Param] = {
                                choices=("kirkwood_buff", "slab")),
     "wall.contact_angle_deg": Param(90.0, "float", "deg", "static contact angle θ on walls "
                                     "and solids (Eq. 24)", lo=0, hi=180, lo_open=True, hi_open=True),
+    "wall.wetting_model": Param("eq24", "choice", "-",
+                                "θ → s_ls: eq24 = s_ll (1 + cos θ)/2 (the paper); calibrated = "
+                                "the strength ratio s_ls/s_ll whose relaxed sessile drop meets "
+                                "the wall at θ macroscopically (circle fit), interpolated in "
+                                "the table of isph/wetting.py", choices=("eq24", "calibrated")),
+    "wall.strength_ratio": Param(None, "float", "-", "s_ls/s_ll set directly (overrides "
+                                 "wall.contact_angle_deg; used by the wetting calibration)",
+                                 lo=0, hi=2.0, lo_open=True, nullable=True),
     "gravity": Param(None, "vec", "m/s^2", "body acceleration vector (length = dim; "
                      "default zero)", nullable=True),
     # output
@@ -342,6 +350,10 @@ def resolve(raw: dict, overrides: dict | None = None) -> Config:
                            values["numerics.free_surface"])
     if msg:
         raise ConfigError(f"config key 'numerics.preconditioner': {msg}")
+    if values["wall.strength_ratio"] is not None and values["wall.wetting_model"] != "eq24":
+        raise ConfigError("config key 'wall.strength_ratio' sets s_ls/s_ll directly and cannot "
+                          "be combined with wall.wetting_model: "
+                          f"{values['wall.wetting_model']}")
     if hasattr(scene, "check"):
         scene.check(values)
     return Config(values)

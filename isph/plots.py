@@ -757,3 +757,56 @@ def fig_pressure_gradient(df):
     axe.set_title("(b) period error")
     fig.tight_layout()
     return fig
+
+
+def fig_wetting(df, calibration):
+    """Wetting calibration (:mod:`isph.wetting`): (a) the tabulated macroscopic angle of
+    relaxed sessile drops against s_ls/s_ll, one line per (h/Δx, pressure gradient, wall
+    pressure), with Eq. 24's θ(s_ls/s_ll); (b) the study's drops: measured (cap fit, late
+    mean) against requested θ with Eq. 24's s_ls and with the calibrated one, and the
+    paper's six-particle method for comparison (open markers)."""
+    fig, (ax, axb) = plt.subplots(1, 2, figsize=(7.6, 3.2))
+    r = np.linspace(0.02, 1.0, 100)
+    ax.plot(r, np.degrees(np.arccos(2 * r - 1)), "k--", lw=0.9, label="Eq. 24")
+    groups = {}
+    for row in calibration:
+        if row["status"] != "ok" or row["angle_capfit"] is None:
+            continue
+        key = (row["dim"], row["h_ratio"], row["pressure_gradient"], row["wall_pressure"])
+        groups.setdefault(key, []).append((row["ratio"], row["angle_capfit"]))
+    for k, (key, pts) in enumerate(sorted(groups.items())):
+        pts = sorted(pts)
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], marker=_marker(k), ms=4,
+                color=f"C{k}", label=f"{key[0]}D, h/Δx {key[1]:g}, {key[2][:5]}., {key[3]}")
+    if not groups:
+        _empty(ax, "no calibration rows")
+    ax.set_xlabel("strength ratio s_ls/s_ll")
+    ax.set_ylabel("macroscopic angle [deg]")
+    ax.set_ylim(0, 180)
+    ax.set_title("(a) calibration (R₀/Δx = 20)")
+    ax.legend(fontsize=6)
+    th = np.array([0.0, 180.0])
+    axb.fill_between(th, th - 3, th + 3, color="0.85", label="±3°")
+    axb.plot(th, th, "k--", lw=0.8)
+    d = df.copy()
+    if "wall.wetting_model" not in d:
+        d["wall.wetting_model"] = "eq24"
+    for k, model in enumerate(("eq24", "calibrated")):
+        s = d[d["wall.wetting_model"] == model].sort_values("wall.contact_angle_deg")
+        if s.empty:
+            continue
+        m = _floats(s["measured"])
+        axb.plot(s["wall.contact_angle_deg"], m, marker="o", color=f"C{k}",
+                 label=f"{model}: cap fit")
+        if "contact_angle.angle_paper_late_mean" in s:
+            axb.plot(s["wall.contact_angle_deg"], _floats(s["contact_angle.angle_paper_late_mean"]),
+                     marker="o", mfc="none", ls=":", color=f"C{k}", label=f"{model}: paper's method")
+    res = sorted(d["resolution"].unique()) if "resolution" in d else []
+    axb.set_xlim(0, 180)
+    axb.set_ylim(0, 180)
+    axb.set_xlabel("requested θ [deg]")
+    axb.set_ylabel("measured angle [deg]")
+    axb.set_title("(b) sessile drops" + (f", R₀/Δx = {res[0]:g}" if len(res) == 1 else ""))
+    axb.legend(fontsize=6)
+    fig.tight_layout()
+    return fig

@@ -2,7 +2,7 @@
 
 Particle volume V = Δx^d, mass m = ρ V, h = h_ratio·Δx, ε = eps_factor·h,
 s_ll from σ (Eqs. 20–21; with ``fluid.sigma_model: slab`` from σ/χ, χ the relaxed-slab
-factor of :mod:`isph.calibration`), s_ls from θ (Eq. 24), the virial pressure (Eqs. 22–23),
+factor of :mod:`isph.calibration`), s_ls from θ (Eq. 24, or the wetting calibration of :mod:`isph.wetting`), the virial pressure (Eqs. 22–23),
 and the viscous Δt limit of Eq. 10.
 """
 from __future__ import annotations
@@ -39,6 +39,19 @@ class Derived:
         return d
 
 
+def strength_ratio(cfg):
+    """s_ls/s_ll of the run: ``wall.strength_ratio`` if set, else from θ by Eq. 24 or by
+    the wetting calibration (``wall.wetting_model: calibrated``, :mod:`isph.wetting`)."""
+    if cfg["wall.strength_ratio"] is not None:
+        return float(cfg["wall.strength_ratio"])
+    theta = cfg["wall.contact_angle_deg"]
+    if cfg["wall.wetting_model"] == "calibrated":
+        from .wetting import ratio_for_angle
+        return ratio_for_angle(theta, cfg["dim"], cfg["numerics.h_ratio"],
+                               cfg["numerics.pressure_gradient"], cfg["numerics.wall_pressure"])
+    return capillary.solid_strength(1.0, theta)
+
+
 def derive(cfg) -> Derived:
     dim = cfg["dim"]
     dx = cfg["numerics.dx"]
@@ -53,7 +66,7 @@ def derive(cfg) -> Derived:
         check_settings(cfg)
         chi = lookup(dim, cfg["numerics.h_ratio"], cfg["numerics.pressure_gradient"])
     s_ll = capillary.strength_from_sigma(sigma / chi, dim, dx, h) if sigma > 0 else 0.0
-    s_ls = capillary.solid_strength(s_ll, cfg["wall.contact_angle_deg"]) if sigma > 0 else 0.0
+    s_ls = s_ll * strength_ratio(cfg) if sigma > 0 else 0.0
     p_v = capillary.virial_pressure(s_ll, dim, dx, h) if sigma > 0 else 0.0
     dt_visc = 0.25 * rho * h * h / (9.0 * mu) if mu > 0 else math.inf
     return Derived(dim=dim, dx=dx, h=h, V=V, m=rho * V, rho=rho, mu=mu,

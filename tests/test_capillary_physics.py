@@ -176,6 +176,29 @@ def test_sessile_drop_shape_matches_eq24(sessile):
 # and in the liquid-bridge settling.
 
 
+# ---------------------------------------------------------------- wall.wetting_model: calibrated
+# The macroscopic angle (circle fit) of a relaxed drop against s_ls/s_ll is tabulated at
+# R₀/Δx = 20 (isph/wetting.py); here it is used at R₀/Δx = 10 and h/Δx = 3, half the
+# calibration's resolution: an independent check that the relation is a property of the
+# wall, not of the drop's size.  Measured (t = 8): see the test.
+
+
+@pytest.mark.parametrize("theta", [60.0, 90.0])
+def test_calibrated_wetting_gives_the_macroscopic_angle_at_another_resolution(tmp_path, theta):
+    """Cap-fit angle within 3° of θ (the issue's sessile target) with the calibrated
+    s_ls/s_ll (60°: 0.917, 90°: 0.742 against Eq. 24's 0.75 and 0.5); Eq. 24 gives 90° and
+    126° at this size.  Measured 59.5 ± 0.5° and 90.1 ± 0.7° (late mean ± sd, t = 6–8,
+    R₀/Δx = 10, ≈ 6 s each)."""
+    p = _run(tmp_path, f"cal{theta:g}", {"scene": "sessile_drop",
+                                          "wall": {"contact_angle_deg": theta,
+                                                   "wetting_model": "calibrated"}},
+             **{"numerics.dx": 0.1, "numerics.h_ratio": 3.0, "numerics.t_end": 8.0,
+                "output.every": 0.2, "numerics.pressure_gradient": "renormalised"})
+    r = METRICS["contact_angle"](p)
+    assert not r["detached"]
+    assert abs(r["angle_capfit_late_mean"] - theta) < 3.0
+
+
 def _sessile90(tmp_path, name, **over):
     return _run(tmp_path, name, {"scene": "sessile_drop", "wall": {"contact_angle_deg": 90.0}},
                 **{"numerics.dx": 0.1, "numerics.h_ratio": 3.0, "numerics.t_end": 6.0,

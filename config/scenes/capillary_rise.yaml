@@ -14,6 +14,11 @@
 # initial.column_height [m]: initial liquid height in the slot above the level
 #   (0 = the paper's flat start)
 #
+# wall.wetting_model: eq24 (the paper's Eq. 24) or calibrated (isph/wetting.py: s_ls/s_ll
+#   such that a sessile drop's macroscopic angle is theta; needs
+#   numerics.pressure_gradient: renormalised).  Measured at dx 0.0625 mm (w 0.5 mm):
+#   Eq. 24 -45 % of Jurin, calibrated: see README.
+#
 # Reference: Jurin h_b = 2 sigma cos(theta)/(rho g w) (meniscus bottom) and, with the
 # meniscus correction, the mean column height h_b + A_men/w (isph/measure/rise.py).
 # Measure: isph measure rise FILE --json

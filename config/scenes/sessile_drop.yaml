@@ -7,6 +7,13 @@
 #   equilibrium base width + 4h, at least 2 R0 + 4h
 # No initial.* keys: starts at rest (90 degrees).
 # wall.contact_angle_deg [deg]: theta of Eq. 24, s_ls = s_ll (1 + cos theta)/2.
+# wall.wetting_model: eq24 (the paper) or calibrated: s_ls/s_ll from the table of
+#   isph/wetting.py, so that the drop's macroscopic (cap-fit) angle is theta; Eq. 24's
+#   drops meet the wall at theta only within ~h of the contact line (cap fit 56/89/125
+#   deg for 30/60/90 at R0/dx 20, renormalised).  Tabulated: 2D, renormalised, mirror
+#   wall, h/dx 3, 3.5, 3.75, theta 23-124 deg, e.g.
+#   --set numerics.pressure_gradient=renormalised --set wall.wetting_model=calibrated
+# geometry.shape: cap (default) or film (a flat periodic layer of thickness radius).
 #   Paper's set: 30, 60, 90, 150.  For theta > 90 add gravity to keep the drop down, e.g.
 #   --set wall.contact_angle_deg=150 --set 'gravity=[0, -0.1]'  (Bond rho g R0^2/sigma = 0.1)
 #   (measured at this resolution: at 150 deg the drop jumps off with Bo = 0.1, and with

@@ -293,12 +293,14 @@ def measure_contact_angle(path, max_frames=40):
     Keys
     ----
     angle_paper, angle_capfit : last frame [deg] (None if the drop left the wall)
-    angle_expected : Eq. 24 [deg]
+    angle_expected : the configured θ [deg] (None when ``wall.strength_ratio`` sets s_ls)
     error_deg : angle_paper − angle_expected (last frame) [deg]
     error_capfit_deg : angle_capfit − angle_expected [deg]
     angle_paper_late_mean, angle_paper_late_std, angle_capfit_late_mean,
     angle_capfit_late_std : over the late frames (t ≥ 0.75 t_last) [deg]
     error_late_deg : angle_paper_late_mean − angle_expected [deg]
+    error_capfit_late_deg : angle_capfit_late_mean − angle_expected [deg] (the macroscopic
+        angle's error; the one ``wall.wetting_model: calibrated`` is built to remove)
     t, angles_paper, angles_capfit : time series (at most ``max_frames`` frames) [s], [deg]
     n_below_wall, n_below_wall_max : liquid particles more than Δx/2 below the wall plane
         (penetrated into the wall), last frame and worst frame; they are left out of the
@@ -316,7 +318,9 @@ def measure_contact_angle(path, max_frames=40):
     """
     cfg, der, frames = _load(path)
     wall_level = 0.0
-    expected = float(cfg["wall.contact_angle_deg"])
+    # with wall.strength_ratio set, s_ls does not come from θ: nothing to compare with
+    expected = (float(cfg["wall.contact_angle_deg"]) if cfg["wall.strength_ratio"] is None
+                else None)
     series = _subsample(frames, max_frames)
     ts, ap, ac, nb, gaps = [], [], [], [], []
     for fr in series:
@@ -336,8 +340,10 @@ def measure_contact_angle(path, max_frames=40):
     def stat(a, f):
         return _num(f(a)) if a.size else None
     out = {"angle_paper": _num(p_last), "angle_capfit": _num(c_last), "angle_expected": expected,
-           "error_deg": _num(p_last - expected) if p_last is not None else None,
-           "error_capfit_deg": _num(c_last - expected) if c_last is not None else None,
+           "error_deg": (_num(p_last - expected) if p_last is not None
+                         and expected is not None else None),
+           "error_capfit_deg": (_num(c_last - expected) if c_last is not None
+                                and expected is not None else None),
            "angle_paper_late_mean": stat(late_p, np.mean),
            "angle_paper_late_std": stat(late_p, np.std),
            "angle_capfit_late_mean": stat(late_c, np.mean),
@@ -348,7 +354,11 @@ def measure_contact_angle(path, max_frames=40):
            "detached": bool(gaps[-1] > der.dx),
            "wall_standoff": _num(np.mean(stand)) if stand.size else None}
     out["error_late_deg"] = (_num(out["angle_paper_late_mean"] - expected)
-                             if out["angle_paper_late_mean"] is not None else None)
+                             if out["angle_paper_late_mean"] is not None
+                             and expected is not None else None)
+    out["error_capfit_late_deg"] = (_num(out["angle_capfit_late_mean"] - expected)
+                                    if out["angle_capfit_late_mean"] is not None
+                                    and expected is not None else None)
     out.update(measure_status(path))
     return out
 

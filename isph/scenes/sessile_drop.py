@@ -42,6 +42,10 @@ PARAMS = {
                                  "centred under the drop (default: 1.5× the equilibrium base "
                                  "diameter + 4h, at least 2R₀ + 4h)", lo=0, lo_open=True,
                                  nullable=True),
+    "geometry.shape": Param("cap", "choice", "-", "cap (the semicircle / hemisphere) or film "
+                            "(a flat layer of thickness R₀ on a wall periodic in x (and y), "
+                            "period W, default 2R₀ + 4h: the standoff and adhesion of a "
+                            "flat wetted wall, benchmarks/film_adhesion.py)", choices=("cap", "film")),
 }
 DEFAULTS = {
     "dim": 2, "fluid.rho": 1.0, "fluid.sigma": 1.0, "fluid.mu": 0.05,
@@ -75,6 +79,8 @@ def exact(volume, theta_deg, dim):
 
 
 def build(cfg, der):
+    if cfg["geometry.shape"] == "film":
+        return _film(cfg, der)
     dim = cfg["dim"]
     dx, h = der.dx, der.h
     R0 = cfg["geometry.radius"]
@@ -98,3 +104,33 @@ def build(cfg, der):
               [n * dx + margin] * (dim - 1) + [top + margin], [False] * dim, dim)
     return Setup(xs, np.zeros_like(xs), kind, box,
                  info={"wall_level": 0.0, "volume": vol, **eq})
+
+
+def _film(cfg, der):
+    """Flat layer of thickness R₀ on the wall, periodic along the wall."""
+    dim = cfg["dim"]
+    dx, h = der.dx, der.h
+    R0 = cfg["geometry.radius"]
+    W = cfg["geometry.wall_width"]
+    if W is None:
+        W = 2.0 * R0 + 4.0 * h
+    n = int(math.floor(W / dx + 1e-9))
+    P = n * dx  # period = the lattice's extent
+    if P <= 4.0 * h:
+        raise ConfigError(f"config key 'geometry.wall_width': the film period {P} must exceed "
+                          f"the kernel diameter 4h = {4.0 * h}")
+    rows = int(math.floor(R0 / dx + 1e-9))
+    if rows * dx < 4.0 * h:
+        raise ConfigError(f"config key 'geometry.radius': a film of {rows} rows has no bulk "
+                          f"between the wall and its free surface (needs >= 4h = {4.0 * h})")
+    nl = wall_layers(h, dx)
+    x = lattice([0.0] * (dim - 1) + [0.0], [P] * (dim - 1) + [rows * dx], dx)
+    wall = lattice([0.0] * (dim - 1) + [-nl * dx], [P] * (dim - 1) + [0.0], dx)
+    xs = np.concatenate([x, wall])
+    kind = np.concatenate([np.full(len(x), FLUID), np.full(len(wall), WALL)]).astype(np.int8)
+    margin = 4.0 * h
+    box = Box([0.0] * (dim - 1) + [-nl * dx - margin], [P] * (dim - 1) + [2.0 * rows * dx + margin],
+              [True] * (dim - 1) + [False], dim)
+    return Setup(xs, np.zeros_like(xs), kind, box,
+                 info={"wall_level": 0.0, "volume": len(x) * dx ** dim, "period": P,
+                       "thickness": rows * dx})

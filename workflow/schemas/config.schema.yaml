@@ -37,6 +37,7 @@ properties:
   sigma_scaling: {$ref: "#/$defs/study"}
   drop_3d: {$ref: "#/$defs/study"}
   contact_angle: {$ref: "#/$defs/study"}
+  wetting: {$ref: "#/$defs/study"}
   capillary_rise: {$ref: "#/$defs/study"}
   laplace: {$ref: "#/$defs/study"}
   stability: {$ref: "#/$defs/study"}

@@ -1,0 +1,258 @@
+r"""Wetting of the discrete wall: the strength ratio s_ls/s_ll that gives a contact angle.
+
+``wall.wetting_model: eq24`` (default, the paper) sets s_ls = s_ll (1 + cos θ)/2.  That is
+Young–Dupré for a liquid and a solid that are continua of the same density, touching:
+work of adhesion W = 2σ s_ls/s_ll, σ(1 + cos θ) = W.  The engine's wall is neither: the
+wall particles carry the liquid's PPE pressure (≈ −P_v, mirror wall) but only s_ls of its
+cohesion, so the liquid's first row stands off (1.1 Δx at 30°, 2.1 Δx at 90°), and the
+gap's kernel deficiency lowers the pressure along the wetted wall (a partial Dirichlet
+layer, like a thin vapour film).  A relaxed sessile drop then meets the wall at Eq. 24's
+angle only within ≈ h of the contact line (the paper's six-particle method reads 28° /
+59° / 95° for 30° / 60° / 90° at R₀/Δx = 10), while the drop outside the force range —
+the macroscopic angle, the one in Young's force balance and in Jurin's law — is a
+circular cap meeting the wall at 53° / 90° / 126° (circle fit; R₀/Δx = 20: 56° / 89° /
+125°).  Measured on a relaxed flat film (2D, h/Δx 3.75, renormalised), the pair
+adhesion Σ φ_ls per area is 1.80 σ at 30° and 0.64 σ at 90° against Eq. 24's 1.87 σ and
+1.00 σ: the standoff explains part of the loss, the pressure layer the rest.
+
+``wall.wetting_model: calibrated`` inverts the measured relation instead: the table
+``isph/data/wetting_calibration.csv`` holds, per (dim, h/Δx, pressure gradient, wall
+pressure) and strength ratio s_ls/s_ll, the macroscopic angle of a relaxed sessile drop
+(semicircle of R₀/Δx = 20 in 2D relaxed to t = 15 without gravity on a wall 8 R₀ wide,
+circle fit :func:`isph.measure.contact_angle.contact_angle_capfit` averaged over
+t ≥ 11.25).  The ratio for a requested θ is interpolated linearly in cos θ between
+tabulated rows (which must be monotone); a θ outside the tabulated range is an error.
+This is a calibration on the sessile drop itself: the sessile angle at the calibration
+resolution is met by construction and is *not* a validation.  The independent checks are
+the sessile drop at other resolutions and the capillary rise (Jurin: a force balance on
+the wetting tension σ cos θ, a different geometry).
+
+Measured (2D, renormalised, mirror wall; the table):
+
+    s_ls/s_ll       0.5    0.6    0.7    0.8    0.9    0.95   1.0    1.04   1.05   1.08
+    h/Δx 3.0       123.6  110.7   96.0   81.7   63.5   52.5   39.1          26.8
+    h/Δx 3.5       124.5  110.5   96.1   80.7   63.5   53.0*  40.8*  32.5*         22.1*
+    h/Δx 3.75      124.5  110.5   96.1   81.2   63.4   53.0   40.6*  31.3*         20.0*
+    Eq. 24         90.0   78.5   66.4   53.1   36.9   25.8    0
+
+(* R₀/Δx = 40.)  The relation does not depend on h/Δx between 3 and 3.75 (the ratio for
+60°–120° agrees to 0.004).  Resolution: at R₀/Δx = 10 / 20 / 40 the same ratio gives the
+same angle within 1–2° down to ≈ 40° (1.0: 38.0° / 40.0° / 40.8°); below, the cap is
+thinner than two force ranges and the circle fit reads low at R₀/Δx = 20 (1.04: 29.1°
+interpolated at R₀/Δx = 20 against 32.5° at 40, h/Δx 3.5), hence the R₀/Δx = 40 rows
+for ratios ≥ 1 at h/Δx 3.5 and 3.75 (h/Δx 3.0: R₀/Δx 20 only, its 30° is ≈ 3° low).  A wall narrower than the spreading drop pins it (1.1 read
+24.5° on a 4.9 R₀ wall, 7.0° on an 8 R₀ one); rows are measured on 8 R₀.  Fluid particles
+enter the wall's top row at the contact line from ratio ≈ 0.93 on (4–10 at R₀/Δx = 20;
+`n_below_wall`): the soft core of the cosine force is all that holds a contact-line
+particle whose PPE pressure is ≈ p_o.
+
+Rows are written by
+
+    python -m isph.wetting --dim 2 --h-ratio 3.75 --pressure-gradient renormalised \
+        --ratios 0.3,0.5,0.7,0.85,0.95,1.05 --write
+
+(one sessile run per ratio; 2D ≈ 25 s each on one core at R₀/Δx = 20, ≈ 5 min at 40).
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import tables
+from .config import ConfigError
+
+TABLE = Path(__file__).with_name("data") / "wetting_calibration.csv"
+KEYS = ("dim", "h_ratio", "pressure_gradient", "wall_pressure")
+FIELDS = KEYS + ("ratio", "angle_capfit", "angle_capfit_sd", "angle_paper", "standoff",
+                 "radius_dx", "t_end", "status", "wall_s")
+#: the sessile run of a calibration row (units: R₀ = 1, ρ = σ = 1, μ = 0.05)
+#: wall_width: the wall's extent [R₀], wide enough for the base of a 15° cap (2D: 6.0 R₀)
+RUN = {2: {"radius_dx": 20, "t_end": 15.0, "every": 0.25, "wall_width": 8.0},
+       3: {"radius_dx": 10, "t_end": 8.0, "every": 0.25, "wall_width": 5.0}}
+
+
+class WettingCalibrationMissing(ConfigError):
+    """No (or too little) tabulated wetting for the requested combination or angle."""
+
+
+def _check(dim, h_ratio, pressure_gradient, wall_pressure):
+    if dim not in (2, 3):
+        raise ValueError(f"dim must be 2 or 3, got {dim!r}")
+    if not (isinstance(h_ratio, (int, float)) and math.isfinite(h_ratio) and h_ratio > 0):
+        raise ValueError(f"h_ratio must be a positive number, got {h_ratio!r}")
+    if pressure_gradient not in ("symmetric", "renormalised"):
+        raise ValueError(f"pressure_gradient must be 'symmetric' or 'renormalised', "
+                         f"got {pressure_gradient!r}")
+    if wall_pressure not in ("mirror", "deficit"):
+        raise ValueError(f"wall_pressure must be 'mirror' or 'deficit', got {wall_pressure!r}")
+
+
+def read_table(path=TABLE):
+    """Rows of the table as dicts (numbers converted)."""
+    return tables.read_rows(path, FIELDS, text=("pressure_gradient", "wall_pressure", "status"),
+                            ints=("dim", "radius_dx"))
+
+
+def _same(r, dim, h_ratio, pressure_gradient, wall_pressure):
+    return (r["dim"] == dim and r["pressure_gradient"] == pressure_gradient
+            and r["wall_pressure"] == wall_pressure
+            and math.isclose(r["h_ratio"], h_ratio, rel_tol=0, abs_tol=1e-9))
+
+
+def curve(dim, h_ratio, pressure_gradient, wall_pressure, path=TABLE):
+    """(ratios, cos θ_macro) of the usable rows, sorted by ratio; raises if none."""
+    _check(dim, h_ratio, pressure_gradient, wall_pressure)
+    rows = [r for r in read_table(path) if _same(r, dim, h_ratio, pressure_gradient,
+                                                  wall_pressure)
+            and r["status"] == "ok" and r["angle_capfit"] is not None]
+    if len(rows) < 2:
+        have = sorted({tuple(r[k] for k in KEYS) for r in read_table(path)})
+        raise WettingCalibrationMissing(
+            f"config key 'wall.wetting_model': no wetting calibration for dim={dim}, "
+            f"numerics.h_ratio={h_ratio}, numerics.pressure_gradient={pressure_gradient}, "
+            f"numerics.wall_pressure={wall_pressure} (tabulated: {have}); compute it with "
+            f"`python -m isph.wetting --dim {dim} --h-ratio {h_ratio} --pressure-gradient "
+            f"{pressure_gradient} --wall-pressure {wall_pressure} --write` or use "
+            f"wall.wetting_model: eq24")
+    rows.sort(key=lambda r: r["ratio"])
+    ratio = np.array([r["ratio"] for r in rows])
+    c = np.cos(np.radians([r["angle_capfit"] for r in rows]))
+    return ratio, c
+
+
+def ratio_for_angle(theta_deg, dim, h_ratio, pressure_gradient, wall_pressure, path=TABLE):
+    """s_ls/s_ll whose relaxed sessile drop meets the wall at θ (circle fit), by linear
+    interpolation in cos θ of the tabulated rows."""
+    if not (isinstance(theta_deg, (int, float)) and math.isfinite(theta_deg)
+            and 0.0 < theta_deg < 180.0):
+        raise ValueError(f"contact angle must be in (0, 180) degrees, got {theta_deg!r}")
+    ratio, c = curve(dim, h_ratio, pressure_gradient, wall_pressure, path)
+    if np.any(np.diff(c) <= 0):
+        raise WettingCalibrationMissing(
+            "config key 'wall.wetting_model': the tabulated angles are not monotone in the "
+            f"strength ratio (ratios {ratio.tolist()}, angles "
+            f"{np.round(np.degrees(np.arccos(c)), 2).tolist()}); remeasure the rows")
+    want = math.cos(math.radians(theta_deg))
+    if not c[0] <= want <= c[-1]:
+        lo, hi = np.degrees(np.arccos(c[-1])), np.degrees(np.arccos(c[0]))
+        raise WettingCalibrationMissing(
+            f"config key 'wall.contact_angle_deg': {theta_deg}° is outside the calibrated "
+            f"range {lo:.1f}°–{hi:.1f}° (strength ratios {ratio[0]:g}–{ratio[-1]:g}) for "
+            f"dim={dim}, h/Δx={h_ratio}, {pressure_gradient}, {wall_pressure}; extend the "
+            "table with `python -m isph.wetting ... --ratios ...` or use wetting_model: eq24")
+    return float(np.interp(want, c, ratio))
+
+
+def sessile_config(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx=None,
+                   t_end=None):
+    """The calibration's sessile run as a resolved Config."""
+    from . import config as _config
+    _check(dim, h_ratio, pressure_gradient, wall_pressure)
+    d = RUN[dim]
+    n = int(radius_dx if radius_dx is not None else d["radius_dx"])
+    raw = {"scene": "sessile_drop", "dim": dim,
+           "geometry": {"radius": 1.0, "wall_width": d["wall_width"]},
+           "numerics": {"dx": 1.0 / n, "h_ratio": float(h_ratio),
+                        "t_end": float(t_end if t_end is not None else d["t_end"]),
+                        "pressure_gradient": pressure_gradient, "wall_pressure": wall_pressure},
+           "fluid": {"rho": 1.0, "sigma": 1.0, "mu": 0.05},
+           "wall": {"strength_ratio": float(ratio)},
+           "output": {"every": d["every"], "progress": False}}
+    return _config.resolve(raw)
+
+
+def measure_row(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx=None,
+                t_end=None):
+    """Run one calibration drop; the table row (status 'ok', or why not)."""
+    from .measure.capillary import measure_contact_angle
+    from .run import run
+    cfg = sessile_config(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx, t_end)
+    row = {"dim": dim, "h_ratio": float(h_ratio), "pressure_gradient": pressure_gradient,
+           "wall_pressure": wall_pressure, "ratio": float(ratio),
+           "radius_dx": int(round(1.0 / cfg["numerics.dx"])), "t_end": cfg["numerics.t_end"]}
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "sessile.h5")
+        t0 = time.perf_counter()
+        status, message, _ = run(cfg, out=out, progress=False)
+        row["wall_s"] = round(time.perf_counter() - t0, 1)
+        m = measure_contact_angle(out) if status == "ok" else {}
+    if status != "ok":
+        row["status"] = status
+    elif m.get("detached") or m.get("angle_capfit_late_mean") is None:
+        row["status"] = "detached" if m.get("detached") else "no_angle"
+    else:
+        row["status"] = "ok"
+    row["angle_capfit"] = m.get("angle_capfit_late_mean")
+    row["angle_capfit_sd"] = m.get("angle_capfit_late_std")
+    row["angle_paper"] = m.get("angle_paper_late_mean")
+    row["standoff"] = m.get("wall_standoff")
+    return row
+
+
+def write_rows(new, path=TABLE):
+    """Insert or replace rows (same combination and ratio) in the table."""
+    def key(r):
+        return (r["dim"], r["pressure_gradient"], r["wall_pressure"], round(r["h_ratio"], 9),
+                round(r["ratio"], 9))
+    fresh = {key(r) for r in new}
+    rows = [r for r in read_table(path) if key(r) not in fresh] + list(new)
+    rows.sort(key=key)
+    tables.write_rows(path, rows, FIELDS)
+
+
+def _one(args):
+    import numba
+    numba.set_num_threads(1)
+    return measure_row(*args)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m isph.wetting",
+                                 description="Macroscopic contact angle of relaxed sessile "
+                                             "drops against the strength ratio s_ls/s_ll "
+                                             "(wall.wetting_model: calibrated).")
+    ap.add_argument("--dim", type=int, default=2)
+    ap.add_argument("--h-ratio", type=float, default=3.75)
+    ap.add_argument("--pressure-gradient", default="renormalised",
+                    choices=("symmetric", "renormalised"))
+    ap.add_argument("--wall-pressure", default="mirror", choices=("mirror", "deficit"))
+    ap.add_argument("--ratios", required=True, help="comma-separated s_ls/s_ll values")
+    ap.add_argument("--radius-dx", type=int, default=None, help="R₀/Δx of the drop")
+    ap.add_argument("--t-end", type=float, default=None)
+    ap.add_argument("--jobs", type=int, default=1, help="runs at once (one thread each)")
+    ap.add_argument("--write", action="store_true", help="write the rows into the table")
+    ap.add_argument("--table", default=str(TABLE), help="table path (default: %(default)s)")
+    a = ap.parse_args(argv)
+    ratios = [float(s) for s in a.ratios.split(",") if s.strip()]
+    if not ratios or any(not (0 < r <= 2) for r in ratios):
+        ap.error("--ratios: values in (0, 2] needed")
+    jobs = [(a.dim, a.h_ratio, a.pressure_gradient, a.wall_pressure, r, a.radius_dx, a.t_end)
+            for r in ratios]
+    if a.jobs > 1:
+        from multiprocessing import get_context
+        with get_context("spawn").Pool(a.jobs) as pool:
+            rows = []
+            for row in pool.imap(_one, jobs):
+                rows.append(row)
+                print(", ".join(f"{k}={row.get(k)}" for k in FIELDS), flush=True)
+    else:
+        rows = []
+        for j in jobs:
+            row = measure_row(*j)
+            rows.append(row)
+            print(", ".join(f"{k}={row.get(k)}" for k in FIELDS), flush=True)
+    if a.write:
+        write_rows(rows, a.table)
+        print(f"written: {a.table}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,129 @@
+"""Wetting calibration (isph/wetting.py, wall.wetting_model: calibrated) and the film scene.
+
+References: Eq. 24 (the default); the table's inversion is checked against hand-made
+tables; the physics checks (an independent resolution, the capillary rise) are in
+tests/test_capillary_physics.py.
+"""
+import math
+
+import numpy as np
+import pytest
+
+from isph import capillary, config, wetting
+from isph.config import ConfigError
+from isph.scenes import get_scene
+from isph.setup import derive, strength_ratio
+
+KEY = dict(dim=2, h_ratio=3.75, pressure_gradient="renormalised", wall_pressure="mirror")
+
+
+def _table(tmp_path, pairs, status="ok"):
+    rows = [dict(KEY, ratio=r, angle_capfit=a, angle_capfit_sd=0.5, angle_paper=None,
+                 standoff=1.2, radius_dx=20, t_end=15.0, status=status, wall_s=1.0)
+            for r, a in pairs]
+    p = tmp_path / "wet.csv"
+    wetting.write_rows(rows, p)
+    return p
+
+
+def test_ratio_interpolates_in_cos_theta(tmp_path):
+    p = _table(tmp_path, [(0.5, 120.0), (0.75, 90.0), (1.0, 50.0)])
+    assert wetting.ratio_for_angle(90.0, **KEY, path=p) == pytest.approx(0.75)
+    # between 90° and 50°: linear in cos θ
+    want = 0.75 + 0.25 * (math.cos(math.radians(70)) - 0.0) / math.cos(math.radians(50))
+    assert wetting.ratio_for_angle(70.0, **KEY, path=p) == pytest.approx(want, rel=1e-12)
+
+
+def test_write_rows_replaces_the_same_ratio_and_keeps_the_others(tmp_path):
+    p = _table(tmp_path, [(0.5, 120.0), (1.0, 50.0)])
+    _table(tmp_path, [(0.5, 118.0)])  # same file: merges
+    rows = {r["ratio"]: r["angle_capfit"] for r in wetting.read_table(p)}
+    assert rows == {0.5: 118.0, 1.0: 50.0}
+
+
+@pytest.mark.parametrize("theta", [30.0, 150.0])
+def test_angle_outside_the_table_is_an_error(tmp_path, theta):
+    p = _table(tmp_path, [(0.5, 120.0), (0.75, 90.0), (1.0, 50.0)])
+    with pytest.raises(wetting.WettingCalibrationMissing, match="wall.contact_angle_deg"):
+        wetting.ratio_for_angle(theta, **KEY, path=p)
+
+
+def test_non_monotone_table_is_an_error(tmp_path):
+    p = _table(tmp_path, [(0.5, 120.0), (0.75, 80.0), (1.0, 90.0)])
+    with pytest.raises(wetting.WettingCalibrationMissing, match="monotone"):
+        wetting.ratio_for_angle(100.0, **KEY, path=p)
+
+
+def test_missing_combination_names_the_key(tmp_path):
+    p = _table(tmp_path, [(0.5, 120.0), (1.0, 50.0)])
+    with pytest.raises(wetting.WettingCalibrationMissing, match="wall.wetting_model"):
+        wetting.ratio_for_angle(90.0, **dict(KEY, h_ratio=2.0), path=p)
+    # rows that did not end 'ok' do not count
+    q = _table(tmp_path, [(0.5, 120.0), (1.0, 50.0)], status="detached")
+    with pytest.raises(wetting.WettingCalibrationMissing):
+        wetting.ratio_for_angle(90.0, **KEY, path=q)
+
+
+@pytest.mark.parametrize("theta", [0.0, 180.0, float("nan"), 200.0])
+def test_bad_angle(tmp_path, theta):
+    p = _table(tmp_path, [(0.5, 120.0), (1.0, 50.0)])
+    with pytest.raises(ValueError, match="contact angle"):
+        wetting.ratio_for_angle(theta, **KEY, path=p)
+
+
+def test_default_is_eq24_and_strength_ratio_overrides():
+    cfg = config.resolve({"scene": "sessile_drop", "wall": {"contact_angle_deg": 60.0}})
+    assert strength_ratio(cfg) == pytest.approx(0.75)
+    der = derive(cfg)
+    assert der.s_ls == pytest.approx(capillary.solid_strength(der.s_ll, 60.0))
+    cfg = config.resolve({"scene": "sessile_drop", "wall": {"strength_ratio": 1.05}})
+    assert derive(cfg).s_ls == pytest.approx(1.05 * derive(cfg).s_ll)
+
+
+def test_strength_ratio_conflicts_with_the_calibrated_model():
+    with pytest.raises(ConfigError, match="wall.strength_ratio"):
+        config.resolve({"scene": "sessile_drop",
+                        "wall": {"strength_ratio": 0.8, "wetting_model": "calibrated"}})
+
+
+@pytest.mark.parametrize("v", [0.0, -0.1, 2.5, float("nan")])
+def test_bad_strength_ratio(v):
+    with pytest.raises(ConfigError, match="wall.strength_ratio"):
+        config.resolve({"scene": "sessile_drop", "wall": {"strength_ratio": v}})
+
+
+def test_shipped_table_is_monotone_and_gives_more_wetting_for_smaller_angles():
+    """Every shipped combination inverts, and the calibrated ratio exceeds Eq. 24's
+    (the discrete wall wets less than Eq. 24 assumes: measured cap-fit angles 53–126°
+    for Eq.-24 angles 30–90°, module doc)."""
+    combos = {tuple(r[k] for k in wetting.KEYS) for r in wetting.read_table()}
+    assert combos, "no shipped wetting table"
+    for combo in combos:
+        kw = dict(zip(wetting.KEYS, combo))
+        ratio, c = wetting.curve(**kw)
+        assert np.all(np.diff(c) > 0), combo
+        th = 90.0
+        if c[0] <= 0.0 <= c[-1]:
+            assert wetting.ratio_for_angle(th, **kw) > capillary.solid_strength(1.0, th)
+
+
+def test_film_scene_is_a_periodic_layer_on_the_wall():
+    cfg = config.resolve({"scene": "sessile_drop", "geometry": {"shape": "film"}})
+    der = derive(cfg)
+    s = get_scene("sessile_drop").build(cfg, der)
+    fluid = s.kind == 0
+    assert s.box.periodic[0] and not s.box.periodic[1]
+    assert s.x[fluid, 1].min() == pytest.approx(0.5 * der.dx)
+    assert s.x[~fluid, 1].max() == pytest.approx(-0.5 * der.dx)
+    P = s.info["period"]
+    assert P > 4 * der.h
+    # the lattice tiles the period: columns at (k + 1/2) Δx, k < P/Δx
+    cols = np.unique(np.round(s.x[fluid, 0] / der.dx - 0.5).astype(int))
+    assert cols.min() == 0 and cols.max() == round(P / der.dx) - 1
+
+
+def test_film_scene_rejects_a_film_without_bulk():
+    with pytest.raises(ConfigError, match="geometry.radius"):
+        cfg = config.resolve({"scene": "sessile_drop",
+                              "geometry": {"shape": "film", "radius": 0.3}})
+        get_scene("sessile_drop").build(cfg, derive(cfg))
