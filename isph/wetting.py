@@ -37,7 +37,8 @@ Measured (2D, renormalised, mirror wall; the table):
 
 (* R₀/Δx = 40.)  The relation does not depend on h/Δx between 3 and 3.75 (the ratio for
 60°–120° agrees to 0.004).  Resolution: at R₀/Δx = 10 / 20 / 40 the same ratio gives the
-same angle within 1–2° down to ≈ 40° (1.0: 38.0° / 40.0° / 40.8°); below, the cap is
+same angle within 1–2° down to ≈ 40° (ratio 1.0, h/Δx 3.75: 40.8° at R₀/Δx 20, 40.6°
+at 40; h/Δx 3.5: 40.0°, 40.8°); below, the cap is
 thinner than two force ranges and the circle fit reads low at R₀/Δx = 20 (1.04: 29.1°
 interpolated at R₀/Δx = 20 against 32.5° at 40, h/Δx 3.5), hence the R₀/Δx = 40 rows
 for ratios ≥ 1 at h/Δx 3.5 and 3.75 (h/Δx 3.0: R₀/Δx 20 only, its 30° is ≈ 3° low).  A wall narrower than the spreading drop pins it (1.1 read
