@@ -41,8 +41,9 @@ same angle within 1–2° down to ≈ 40° (ratio 1.0, h/Δx 3.75: 40.8° at R�
 at 40; h/Δx 3.5: 40.0°, 40.8°); below, the cap is
 thinner than two force ranges and the circle fit reads low at R₀/Δx = 20 (1.04: 29.1°
 interpolated at R₀/Δx = 20 against 32.5° at 40, h/Δx 3.5), hence the R₀/Δx = 40 rows
-for ratios ≥ 1 at h/Δx 3.5 and 3.75 (h/Δx 3.0: R₀/Δx 20 only, its 30° is ≈ 3° low).  A wall narrower than the spreading drop pins it (1.1 read
-24.5° on a 4.9 R₀ wall, 7.0° on an 8 R₀ one); rows are measured on 8 R₀.  Fluid particles
+for ratios ≥ 1 at h/Δx 3.75 and ≥ 0.95 at 3.5 (h/Δx 3.0: R₀/Δx 20 only, its 30° is ≈ 3°
+low).  A wall narrower than the spreading drop pins it (1.1 read 24.5° on a 4.9 R₀
+wall, 7.0° on an 8 R₀ one); rows are measured on 8 R₀.  Fluid particles
 enter the wall's top row at the contact line from ratio ≈ 0.93 on (4–10 at R₀/Δx = 20;
 `n_below_wall`): the soft core of the cosine force is all that holds a contact-line
 particle whose PPE pressure is ≈ p_o.
@@ -50,7 +51,9 @@ particle whose PPE pressure is ≈ p_o.
 Rows are written by
 
     python -m isph.wetting --dim 2 --h-ratio 3.75 --pressure-gradient renormalised \
-        --ratios 0.3,0.5,0.7,0.85,0.95,1.05 --write
+        --ratios 0.5,0.6,0.7,0.8,0.9,0.95 --jobs 2 --write
+    python -m isph.wetting --dim 2 --h-ratio 3.75 --pressure-gradient renormalised \
+        --ratios 1.0,1.04,1.08 --radius-dx 40 --jobs 2 --write
 
 (one sessile run per ratio; 2D ≈ 25 s each on one core at R₀/Δx = 20, ≈ 5 min at 40).
 """
@@ -236,19 +239,18 @@ def main(argv=None):
         ap.error("--ratios: values in (0, 2] needed")
     jobs = [(a.dim, a.h_ratio, a.pressure_gradient, a.wall_pressure, r, a.radius_dx, a.t_end)
             for r in ratios]
+    def collect(results):
+        rows = []
+        for row in results:
+            rows.append(row)
+            print(", ".join(f"{k}={row.get(k)}" for k in FIELDS), flush=True)
+        return rows
     if a.jobs > 1:
         from multiprocessing import get_context
         with get_context("spawn").Pool(a.jobs) as pool:
-            rows = []
-            for row in pool.imap(_one, jobs):
-                rows.append(row)
-                print(", ".join(f"{k}={row.get(k)}" for k in FIELDS), flush=True)
+            rows = collect(pool.imap(_one, jobs))
     else:
-        rows = []
-        for j in jobs:
-            row = measure_row(*j)
-            rows.append(row)
-            print(", ".join(f"{k}={row.get(k)}" for k in FIELDS), flush=True)
+        rows = collect(measure_row(*j) for j in jobs)
     if a.write:
         write_rows(rows, a.table)
         print(f"written: {a.table}")

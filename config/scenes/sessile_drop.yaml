@@ -11,7 +11,7 @@
 #   isph/wetting.py, so that the drop's macroscopic (cap-fit) angle is theta; Eq. 24's
 #   drops meet the wall at theta only within ~h of the contact line (cap fit 56/89/125
 #   deg for 30/60/90 at R0/dx 20, renormalised).  Tabulated: 2D, renormalised, mirror
-#   wall, h/dx 3, 3.5, 3.75, theta 23-124 deg, e.g.
+#   wall, h/dx 3, 3.5, 3.75, theta 20-124 deg (h/dx 3: 27-124), e.g.
 #   --set numerics.pressure_gradient=renormalised --set wall.wetting_model=calibrated
 # geometry.shape: cap (default) or film (a flat periodic layer of thickness radius).
 #   Paper's set: 30, 60, 90, 150.  For theta > 90 add gravity to keep the drop down, e.g.

@@ -339,11 +339,11 @@ def measure_contact_angle(path, max_frames=40):
 
     def stat(a, f):
         return _num(f(a)) if a.size else None
+
+    def error(angle):
+        return _num(angle - expected) if angle is not None and expected is not None else None
     out = {"angle_paper": _num(p_last), "angle_capfit": _num(c_last), "angle_expected": expected,
-           "error_deg": (_num(p_last - expected) if p_last is not None
-                         and expected is not None else None),
-           "error_capfit_deg": (_num(c_last - expected) if c_last is not None
-                                and expected is not None else None),
+           "error_deg": error(p_last), "error_capfit_deg": error(c_last),
            "angle_paper_late_mean": stat(late_p, np.mean),
            "angle_paper_late_std": stat(late_p, np.std),
            "angle_capfit_late_mean": stat(late_c, np.mean),
@@ -353,12 +353,8 @@ def measure_contact_angle(path, max_frames=40):
            "n_below_wall_max": max(nb), "wall_gap": gaps[-1],
            "detached": bool(gaps[-1] > der.dx),
            "wall_standoff": _num(np.mean(stand)) if stand.size else None}
-    out["error_late_deg"] = (_num(out["angle_paper_late_mean"] - expected)
-                             if out["angle_paper_late_mean"] is not None
-                             and expected is not None else None)
-    out["error_capfit_late_deg"] = (_num(out["angle_capfit_late_mean"] - expected)
-                                    if out["angle_capfit_late_mean"] is not None
-                                    and expected is not None else None)
+    out["error_late_deg"] = error(out["angle_paper_late_mean"])
+    out["error_capfit_late_deg"] = error(out["angle_capfit_late_mean"])
     out.update(measure_status(path))
     return out
 
