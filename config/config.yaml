@@ -235,7 +235,7 @@ wetting:                       # macroscopic (cap-fit) angle: Eq. 24 vs the cali
 capillary_rise:                # Table 1: rise in a 2D slot, theta = 30 deg
   scene: capillary_rise        # water-like liquid, sigma chosen so Jurin(0.5 mm) = 5.01 mm
   metrics: [rise]
-  columns:                     # mean column height vs Jurin + meniscus (isph measure rise)
+  columns:                     # mean surface height vs Jurin + meniscus (isph measure rise)
     measured: rise.height_mean
     reference: rise.jurin_mean
     error: rise.error

@@ -412,7 +412,8 @@ PAPER_TABLE1 = {0.50: (5.01, 5.12), 0.75: (2.78, 2.95), 1.00: (1.56, 1.31)}  # m
 
 def table1(df):
     """Table 1 rows: width, analytic (Jurin: meniscus bottom, mean column), SPH here
-    (bottom, mean), and the paper's analytic and SPH values; all in mm."""
+    (bottom, mean surface height, area height and the slot's particles per Δx²), and the
+    paper's analytic and SPH values; heights in mm."""
     import pandas as pd
     rows = []
     for _, r in df.sort_values("geometry.width").iterrows():
@@ -429,6 +430,8 @@ def table1(df):
                      "sph_mean_mm": mm("rise.height_mean"),
                      "error_mean": r.get("rise.error", math.nan),
                      "error_bottom": r.get("rise.error_bottom", math.nan),
+                     "sph_area_mm": mm("rise.height_area"),
+                     "slot_fill": r.get("rise.slot_fill", math.nan),
                      "paper_analytic_mm": paper[0], "paper_sph_mm": paper[1],
                      "status": r["status"], "wall_s": r.get("wall_s", math.nan)})
     return pd.DataFrame(rows)

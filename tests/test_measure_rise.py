@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 from scipy import integrate
 
-from isph.measure.rise import jurin_height, jurin_mean_height, meniscus_area, rise_height
+from isph.measure.rise import (_tops, jurin_height, jurin_mean_height, meniscus_area,
+                               outer_level_fit, rise_height)
 
 
 def test_jurin_hand_computation():
@@ -77,6 +78,8 @@ def test_rise_height_of_synthetic_column(theta, w_cells):
     assert res["meniscus_bottom"] == pytest.approx(h_b, abs=dx)
     mean_expected = h_b + meniscus_area(theta, w) / w
     assert res["mean_column"] == pytest.approx(mean_expected, abs=dx)
+    assert res["area_height"] == pytest.approx(mean_expected, abs=dx)
+    assert res["slot_fill"] == pytest.approx(1.0, abs=0.02)      # one particle per dx²
     t = np.radians(theta)
     R = w / (2 * np.cos(t))
     assert res["contact_line"] == pytest.approx(h_b + R * (1 - np.sin(t)), abs=1.5 * dx)
@@ -120,3 +123,75 @@ def test_bad_input_names_the_argument():
         rise_height(x, 0.4, 0.6, 0.01, outside=[(0.3, 0.1)])
     with pytest.raises(ValueError, match="outside"):
         rise_height(x, 0.4, 0.6, 0.01, outside=[(2.0, 3.0)])
+
+
+def _reservoir_with_outer_menisci(dx, L, face_lo, face_hi, z_inf, A, lc):
+    """Lattice liquid under z∞ + A[exp(−d₁/l_c) + exp(−d₂/l_c)] between two plates'
+    outer faces (periodic in x, period L), plus a flat slot column between the faces."""
+    gx = (np.arange(int(round(L / dx))) + 0.5) * dx
+    gy = (np.arange(int(np.ceil((z_inf + 2 * A) / dx)) + 2) + 0.5) * dx
+    X, Y = (a.ravel() for a in np.meshgrid(gx, gy, indexing="ij"))
+    span = L - (face_hi - face_lo)
+    d1 = np.mod(X - face_hi, L)
+    d2 = span - d1
+    z = z_inf + A * (np.exp(-d1 / lc) + np.exp(-d2 / lc))
+    outside = d1 < span
+    liquid = np.where(outside, Y < z, Y < z_inf + 40 * dx)
+    return np.column_stack([X[liquid], Y[liquid]])
+
+
+def test_outer_level_fit_removes_the_outer_menisci():
+    """A reservoir surface with the linearised outer menisci of amplitude A = l_c
+    (θ ≈ 30° on the outer faces): the plain mean over the middle half of the reservoir
+    stands ≈ 0.033 A above z∞ (the tails there); the fit recovers z∞ to the lattice's
+    quantisation (tops are cell edges: ≤ dx/2 each, averaging down over ~300 strips)."""
+    dx, lc = 3.125e-5, 1.2e-3
+    w, t = 32 * dx, 7 * dx
+    L = w + 2 * t + 10 * lc
+    face_lo, face_hi = L / 2 - w / 2 - t, L / 2 + w / 2 + t
+    z_inf, A = 30.3 * dx, lc
+    x = _reservoir_with_outer_menisci(dx, L, face_lo, face_hi, z_inf, A, lc)
+    xs, top = _tops(x, dx)
+    fit = outer_level_fit(xs, top, face_lo, face_hi, L, lc)
+    assert fit["level"] == pytest.approx(z_inf, abs=0.1 * dx)
+    assert fit["amplitude"] == pytest.approx(A, rel=0.05)
+    assert fit["min_distance"] == pytest.approx(2 * lc)
+    span = L - (face_hi - face_lo)
+    mid = np.mod(xs - face_hi, L)
+    mid = (mid >= 0.25 * span) & (mid <= 0.75 * span)
+    bias = top[mid].mean() - z_inf
+    assert bias == pytest.approx(0.033 * A, rel=0.15)          # what the plain mean reads
+    res = rise_height(x, face_lo + t, face_hi - t, dx,
+                      outside=[(face_hi + 0.25 * span, face_hi + 0.75 * span)],
+                      tail={"face_lo": face_lo, "face_hi": face_hi, "period": L,
+                            "capillary_length": lc})
+    assert res["outer_level"] == pytest.approx(fit["level"])
+    assert res["outer_level_mean"] == pytest.approx(top[mid].mean(), abs=1e-12)
+    assert res["mean_column"] == pytest.approx(z_inf + 40 * dx - fit["level"], abs=0.6 * dx)
+    with pytest.raises(ValueError, match="outer level"):
+        outer_level_fit(xs, top, face_lo, face_hi, L, lc, min_distance=0.6 * span)
+    with pytest.raises(ValueError, match="capillary_length"):
+        outer_level_fit(xs, top, face_lo, face_hi, L, -lc)
+    with pytest.raises(ValueError, match="face_lo"):
+        outer_level_fit(xs, top, face_hi, face_lo, L, lc)
+
+
+def test_crowded_column_reads_high_by_area_not_by_surface():
+    """A slot column packed 6 % denser than one particle per dx² (as the calibrated wall
+    packs it, measured slot_fill 1.05–1.07): the surface height is unchanged, the area
+    height reads ≈ 6 % high and slot_fill reports the packing."""
+    dx = 1e-4
+    w, x0, L = 16 * dx, 40 * dx, 96 * dx
+    H_out, h_col = 20 * dx, 60 * dx
+    x = rise_geometry(dx, L, H_out, x0, w, 2 * dx, 5 * dx, h_col, 60.0)
+    inside = (x[:, 0] > x0) & (x[:, 0] < x0 + w)
+    col = x[inside]
+    # each particle column of the slot re-spaced by dx/1.06 below its own top particle
+    # (tops unchanged): 6 % more particles per area
+    dense = [(a, b) for a in np.unique(col[:, 0])
+             for b in np.arange(col[col[:, 0] == a, 1].max(), 0, -dx / 1.06)]
+    x2 = np.concatenate([x[~inside], np.array(dense)])
+    plain, crowded = rise_height(x, x0, x0 + w, dx), rise_height(x2, x0, x0 + w, dx)
+    assert crowded["mean_column"] == pytest.approx(plain["mean_column"], abs=1e-12)
+    assert crowded["slot_fill"] == pytest.approx(1.06, abs=0.01)
+    assert crowded["area_height"] > plain["area_height"] + 0.05 * h_col

@@ -364,21 +364,34 @@ def measure_rise(path, max_frames=60):
     """Capillary rise in the 2D slot (paper §3.3, Table 1) against Jurin.
 
     Heights above the outer level (:func:`~isph.measure.rise.rise_height`): the outer
-    level is the mean liquid top over the middle half of the liquid span between the
-    plates' outer faces (around x = ±L/2, the farthest from the plates); the meniscus
-    bottom is the top at the slot centre; the mean column height is the liquid area
-    between the plates above the outer level divided by w.  References: Jurin
-    h_b = 2σ cos θ/(ρ g w) for the meniscus bottom and h̄ = h_b + A_men/w for the mean
-    height (meniscus correction, REFERENCES.md).  The primary comparison is the mean
-    height with the meniscus correction (``error``): it is an area, so it averages over
-    the surface particles, while the bottom is one strip of them.
+    level is the far-field level z∞ of the reservoir, fitted with the two outer menisci's
+    exponential tails (:func:`~isph.measure.rise.outer_level_fit`, strips ≥ 2 l_c from
+    the plates); ``outer_level_mean`` is the plain mean over the middle half of the
+    reservoir (until session 9 the reference: it stands 0.03–0.04 mm above z∞ in the
+    default 10 l_c box, i.e. it read the rise 0.7–1.4 % low); the meniscus
+    bottom is the top at the slot centre; the mean column height is the mean height of
+    the liquid surface across the slot.  References: Jurin h_b = 2σ cos θ/(ρ g w) for
+    the meniscus bottom and h̄ = h_b + A_men/w for the mean height (meniscus correction,
+    REFERENCES.md).  The primary comparison is the mean height with the meniscus
+    correction (``error``): it averages over the surface particles, while the bottom is
+    one strip of them.  The area height (liquid area between the plates / w, the primary
+    height until session 9) reads high by the slot's crowding: the wetted plates pack the
+    column 4.7–6.7 % denser than one particle per Δx² (``slot_fill``), which also makes
+    the SPH column that much heavier.
 
     Keys
     ----
     height_bottom, height_mean, height_contact : last frame [m]
     jurin_bottom, jurin_mean : Jurin, and Jurin + meniscus correction [m]
     error : height_mean/jurin_mean − 1;  error_bottom : height_bottom/jurin_bottom − 1
-    outer_level, outer_level_std : absolute outer level and its spread [m]
+    outer_level, outer_level_std : absolute far-field level z∞ and the spread of the
+        strip tops about the tail fit [m]
+    outer_level_mean, outer_tail_amplitude : mean top over the middle half of the
+        reservoir, and the fitted amplitude A of the outer menisci's tails [m]
+    error_vs_mean_level : height_mean/jurin_mean − 1 with heights from outer_level_mean
+    height_area, error_area : area height [m] (last frame) and height_area/jurin_mean − 1
+    slot_fill : particles per Δx² in the column below the meniscus (last frame; 1 = the
+        lattice, None when the column is shorter than 8Δx)
     width, capillary_length [m], theta_deg, sigma [N/m]
     t, heights_mean, heights_bottom : time series (≤ ``max_frames`` frames) [s], [m]
     drift_mean : relative change of height_mean over the late frames (settling check)
@@ -398,7 +411,9 @@ def measure_rise(path, max_frames=60):
     def heights(fr):
         x = fr.x[_fluid(fr)].copy()
         x[:, 0] = (x[:, 0] + 0.5 * L) % L - 0.5 * L
-        return _rise.rise_height(x, -0.5 * w, 0.5 * w, der.dx, outside=outside)
+        return _rise.rise_height(x, -0.5 * w, 0.5 * w, der.dx, outside=outside, tail=tail)
+    tail = {"face_lo": -0.5 * w - t_pl, "face_hi": 0.5 * w + t_pl, "period": L,
+            "capillary_length": lay["capillary_length"]}
     series = _subsample(frames, max_frames)
     hs = [heights(fr) for fr in series]
     last = hs[-1]
@@ -414,6 +429,13 @@ def measure_rise(path, max_frames=60):
            "error": _num(last["mean_column"] / ex["height_mean"] - 1.0),
            "error_bottom": _num(last["meniscus_bottom"] / ex["height_bottom"] - 1.0),
            "outer_level": last["outer_level"], "outer_level_std": last["outer_level_std"],
+           "outer_level_mean": last["outer_level_mean"],
+           "outer_tail_amplitude": _num(last["tail_amplitude"]),
+           "error_vs_mean_level": _num((last["mean_column"] + last["outer_level"]
+                                        - last["outer_level_mean"]) / ex["height_mean"] - 1.0),
+           "height_area": _num(last["area_height"]),
+           "error_area": _num(last["area_height"] / ex["height_mean"] - 1.0),
+           "slot_fill": _num(last["slot_fill"]),
            "width": w, "capillary_length": lay["capillary_length"], "theta_deg": theta,
            "sigma": der.sigma, "t": _nums(tt), "heights_mean": _nums(hm),
            "heights_bottom": _nums([h["meniscus_bottom"] for h in hs]),

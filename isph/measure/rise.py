@@ -6,12 +6,28 @@ reservoir surface far from the plates):
 
 * meniscus bottom h_b — the lowest point of the meniscus, at the slot centre.  Jurin's
   law for a slot (:func:`jurin_height`) predicts this one.
-* mean column height h̄ — liquid area between the plates above the outer level divided
-  by w; :func:`jurin_mean_height` predicts it, h̄ = h_b + A_men/w.  It is what a volume
-  balance sees and what is least sensitive to single surface particles.
+* mean column height h̄ — the liquid surface's mean height across the slot (the strip
+  tops averaged over the slot width); :func:`jurin_mean_height` predicts it,
+  h̄ = h_b + A_men/w.  It averages over the surface particles, while the bottom is one
+  strip of them.
+* area height — liquid area between the plates above the outer level divided by w
+  (each particle a Δx × Δx cell).  Equal to h̄ only where the column holds one particle
+  per Δx²: a wetted slot crowds the liquid against its plates (measured 4.7–6.7 % more
+  particles per area at w/Δx = 16–8, ``slot_fill``), and the area height then reads
+  high by that factor — it was the primary height until session 9.
 * contact-line height — the top of the liquid at the plates (reported, no reference).
 
 The paper's Table 1 does not say which height it lists.
+
+The outer level.  Liquid wets the plates' outer faces too, so the reservoir surface
+beside the plates is an outer meniscus that decays as exp(−d/l_c) with the distance d
+from each outer face (l_c = √(σ/ρg)); in a periodic box of 10 l_c the mean surface
+height over the middle half of the reservoir still stands 0.03–0.04 mm (≈ 3 % of the
+outer meniscus) above the far-field level — 0.7–1.4 % of Jurin's height at w = 0.5–1 mm.
+:func:`outer_level_fit` fits the far-field level z∞ and the tail amplitude A of
+z = z∞ + A [exp(−d₁/l_c) + exp(−d₂/l_c)] (the linearised meniscus, d₁, d₂ the distances
+to the two outer faces around the period) to the strip tops at least 2 l_c from both
+faces, where the linearisation holds to ≈ 1e-3 of the tail height.
 """
 from __future__ import annotations
 
@@ -88,18 +104,71 @@ def _tops(x, dx):
     return (uniq + 0.5) * dx, top
 
 
-def rise_height(x_liquid, slot_x0, slot_x1, dx, outside=None, *, centre_halfwidth=1.5):
+def outer_level_fit(xs, top, face_lo, face_hi, period, capillary_length, *, min_distance=None):
+    """Far-field level of a periodic reservoir between two plates' outer faces [m].
+
+    The strips between the right plate's outer face ``face_hi`` and the left plate's
+    outer face ``face_lo`` + ``period`` (around the period) are fitted by least squares
+    with z = z∞ + A [exp(−d₁/l_c) + exp(−d₂/l_c)], d₁ = distance to ``face_hi``, d₂ to
+    the other face, using the strips with min(d₁, d₂) ≥ ``min_distance`` (default
+    min(2 l_c, span/4), span = the reservoir's free length).
+
+    Parameters
+    ----------
+    xs, top : arrays [m], strip centres and liquid tops (:func:`_tops`)
+    face_lo, face_hi : float [m], outer faces of the left and right plate (face_lo < face_hi)
+    period : float [m], periodic length in x;  capillary_length : float [m], l_c
+
+    Returns
+    -------
+    dict: ``level`` z∞ [m], ``amplitude`` A [m], ``residual_std`` [m] (spread of the tops
+    about the fit), ``n_strips`` used, ``min_distance`` [m]
+    """
+    xs = np.asarray(xs, dtype=np.float64)
+    top = np.asarray(top, dtype=np.float64)
+    lc = float(_check_positive(capillary_length, "capillary_length"))
+    period = float(_check_positive(period, "period"))
+    lo, hi = float(_check_finite(face_lo, "face_lo")), float(_check_finite(face_hi, "face_hi"))
+    span = period - (hi - lo)
+    if not (hi > lo and span > 0):
+        raise ValueError(f"need face_lo < face_hi and face_hi - face_lo < period, got "
+                         f"{face_lo!r}, {face_hi!r}, {period!r}")
+    dmin = min(2.0 * lc, 0.25 * span) if min_distance is None else float(
+        _check_positive(min_distance, "min_distance"))
+    d1 = np.mod(xs - hi, period)
+    d2 = span - d1
+    use = (d1 < span) & (np.minimum(d1, d2) >= dmin)
+    if np.count_nonzero(use) < 3:
+        raise ValueError(f"only {np.count_nonzero(use)} liquid strips at least {dmin} m from "
+                         "both plates: cannot fit the outer level")
+    basis = np.exp(-d1[use] / lc) + np.exp(-d2[use] / lc)
+    B = np.column_stack([np.ones(basis.size), basis])
+    coef, *_ = np.linalg.lstsq(B, top[use], rcond=None)
+    res = top[use] - B @ coef
+    return {"level": float(coef[0]), "amplitude": float(coef[1]),
+            "residual_std": float(res.std()), "n_strips": int(np.count_nonzero(use)),
+            "min_distance": dmin}
+
+
+def rise_height(x_liquid, slot_x0, slot_x1, dx, outside=None, *, centre_halfwidth=1.5,
+                tail=None):
     """Heights of a capillary column in a 2D slot, relative to the outer level [m].
 
     1. Outer level: the liquid's top (highest particle + Δx/2) in vertical strips of
-       width Δx, averaged over the strips in the ``outside`` x-ranges.
+       width Δx, averaged over the strips in the ``outside`` x-ranges; or, with
+       ``tail``, the far-field level fitted by :func:`outer_level_fit` (the plates'
+       outer menisci removed).
     2. Meniscus bottom: the same top, averaged over the strips within
        ``centre_halfwidth``·Δx of the slot centre (x0 + x1)/2.
-    3. Mean column height: liquid area between the plates above the outer level, each
+    3. Mean column height: the mean over the strips inside the slot of their top,
+       minus the outer level (signed: negative for a depression).
+    3'. Area height: liquid area between the plates above the outer level, each
        particle a Δx × Δx cell (the part of its cell above the level counts), divided
        by w = x1 − x0; signed, so a depression (θ > 90°) gives the missing area
        below the level as a negative height.  The slot is assumed full of liquid below
-       its lowest surface point.
+       its lowest surface point.  Slot fill: particles per Δx² in the column between
+       the outer level and the meniscus bottom (2Δx clear of both; None when that band is
+       thinner than 4Δx), 1 for the lattice.
     4. Contact line: the top in the strip next to each plate, averaged over both.
 
     Parameters
@@ -112,13 +181,20 @@ def rise_height(x_liquid, slot_x0, slot_x1, dx, outside=None, *, centre_halfwidt
         plates.  Default: everything farther than max(2w, 8Δx) from the slot on either
         side — pass it explicitly when the plates are thick or the domain is narrow.
     centre_halfwidth : float, half-width (in Δx) of the band averaged at the slot centre
+    tail : dict, optional
+        ``face_lo``, ``face_hi``, ``period``, ``capillary_length`` (and optionally
+        ``min_distance``) for :func:`outer_level_fit`; the heights are then measured from
+        the fitted far-field level.
 
     Returns
     -------
     dict with keys
         ``outer_level`` (absolute height [m]), ``outer_level_std`` (spread over the
-        outside strips [m]), ``meniscus_bottom``, ``mean_column``, ``contact_line``
-        (relative to the outer level [m]), ``width`` [m].
+        outside strips, or about the tail fit [m]), ``outer_level_mean`` (the mean
+        over the ``outside`` strips [m]), ``tail_amplitude`` (A [m], None without
+        ``tail``), ``meniscus_bottom``, ``mean_column``, ``area_height``,
+        ``contact_line`` (relative to the outer level [m]), ``slot_fill`` (-),
+        ``width`` [m].
     """
     x = _check_positions(x_liquid, "x_liquid", min_rows=2)
     if x.shape[1] != 2:
@@ -147,8 +223,11 @@ def rise_height(x_liquid, slot_x0, slot_x1, dx, outside=None, *, centre_halfwidt
         out |= (xs >= a) & (xs <= b)
     if not out.any():
         raise ValueError(f"no liquid in the outside ranges {ranges}: cannot find the outer level")
-    level = float(top[out].mean())
-    level_std = float(top[out].std())
+    level_mean = float(top[out].mean())
+    level, level_std, amplitude = level_mean, float(top[out].std()), None
+    if tail is not None:
+        fit = outer_level_fit(xs, top, **tail)
+        level, level_std, amplitude = fit["level"], fit["residual_std"], fit["amplitude"]
 
     xc = 0.5 * (x0 + x1)
     centre = np.abs(xs - xc) <= hw * dx
@@ -162,9 +241,17 @@ def rise_height(x_liquid, slot_x0, slot_x1, dx, outside=None, *, centre_halfwidt
     slot_tops = top[(xs >= x0) & (xs <= x1)]
     y_ref = min(level, float(slot_tops.min())) - dx
     above = np.clip(x[inside, 1] + 0.5 * dx - y_ref, 0.0, dx)
-    mean_column = float(above.sum() * dx / w) - (level - y_ref)
+    area_height = float(above.sum() * dx / w) - (level - y_ref)
+    mean_column = float(slot_tops.mean()) - level
+    lo, hi = level + 2.0 * dx, float(slot_tops.min()) - 2.0 * dx
+    fill = None
+    if hi - lo >= 4.0 * dx:
+        band = inside & (x[:, 1] >= lo) & (x[:, 1] < hi)
+        fill = float(np.count_nonzero(band) * dx * dx / (w * (hi - lo)))
 
     walls = ((xs >= x0) & (xs <= x0 + dx)) | ((xs >= x1 - dx) & (xs <= x1))
     contact = float(top[walls].mean()) - level if walls.any() else float("nan")
-    return {"outer_level": level, "outer_level_std": level_std, "meniscus_bottom": bottom,
-            "mean_column": mean_column, "contact_line": contact, "width": w}
+    return {"outer_level": level, "outer_level_std": level_std, "outer_level_mean": level_mean,
+            "tail_amplitude": amplitude, "meniscus_bottom": bottom,
+            "mean_column": mean_column, "area_height": area_height, "slot_fill": fill,
+            "contact_line": contact, "width": w}

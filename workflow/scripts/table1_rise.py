@@ -13,8 +13,11 @@ t1 = plots.table1(pd.read_csv(sm.input.table))
 t1.to_csv(sm.output.csv, index=False, float_format="%.4g")
 Path(sm.output.md).write_text(
     f"# Table 1: capillary rise in a 2D slot, θ = 30° ({sm.wildcards.suite})\n\n"
-    "Heights in mm above the outer level: Jurin's law for the meniscus bottom and for the\n"
-    "mean column height (meniscus area included), this run's SPH values, and the paper's.\n\n"
+    "Heights in mm above the outer level (the reservoir's far-field level, its outer\n"
+    "menisci fitted out): Jurin's law for the meniscus bottom and for the mean column\n"
+    "height (meniscus area included), this run's SPH values (sph_mean = the surface's mean\n"
+    "height across the slot; sph_area = liquid area / w, high by slot_fill, the column's\n"
+    "particles per dx²), and the paper's.\n\n"
     + to_markdown(t1, floatfmt="{:.3g}"))
 plots.save(plots.fig_table1(t1), sm.output.png, sm.output.pdf)
 Path(sm.log[0]).write_text(f"{sm.output.csv}\n")
