@@ -199,6 +199,43 @@ def test_calibrated_wetting_gives_the_macroscopic_angle_at_another_resolution(tm
     assert abs(r["angle_capfit_late_mean"] - theta) < 3.0
 
 
+# 3D: the table's rows are hemispheres at R₀/Δx = 10 (h/Δx 3, t = 8, wall 5 R₀); here at
+# R₀/Δx = 8 (1,088 particles, ≈ 20 s each).  Eq. 24 at this size: 60° reads 94.6° (cap fit).
+
+
+@pytest.fixture(scope="module")
+def calibrated_3d(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("cal3d")
+    out = {}
+    for theta in (60.0, 90.0):
+        p = _run(tmp, f"cal3d_{theta:g}", {"scene": "sessile_drop", "dim": 3,
+                                           "wall": {"contact_angle_deg": theta,
+                                                    "wetting_model": "calibrated"}},
+                 **{"numerics.dx": 0.125, "numerics.h_ratio": 3.0, "numerics.t_end": 8.0,
+                    "output.every": 0.25, "numerics.pressure_gradient": "renormalised"})
+        out[theta] = METRICS["contact_angle"](p)
+    return out
+
+
+@pytest.mark.parametrize("theta", [60.0, 90.0])
+def test_calibrated_wetting_3d_gives_the_macroscopic_angle(calibrated_3d, theta):
+    """3D sessile drop (the issue's 3D rows are 30° and 60°; 30° needs a cap taller than
+    the force range, R₀/Δx ≳ 25, not run here): cap fit within 3° of θ with the 3D
+    calibration (s_ls/s_ll 0.941 for 60°, 0.778 for 90°; Eq. 24: 0.75, 0.5).  Measured
+    57.5 ± 2.0° and 90.4 ± 1.1° (late mean ± sd)."""
+    r = calibrated_3d[theta]
+    assert not r["detached"]
+    assert abs(r["angle_capfit_late_mean"] - theta) < 3.0
+
+
+@pytest.mark.xfail(strict=True, reason="3D, s_ls/s_ll 0.941 (60°): 84–140 of 1,088 liquid "
+                   "particles sink between the wall particles (more than Δx/2 below the wall "
+                   "plane); at 90° (0.778) none do.  A short-range wall repulsion is untried.")
+def test_calibrated_wetting_3d_keeps_the_liquid_out_of_the_wall(calibrated_3d):
+    assert calibrated_3d[60.0]["n_below_wall_max"] == 0
+    assert calibrated_3d[90.0]["n_below_wall_max"] == 0
+
+
 def _sessile90(tmp_path, name, **over):
     return _run(tmp_path, name, {"scene": "sessile_drop", "wall": {"contact_angle_deg": 90.0}},
                 **{"numerics.dx": 0.1, "numerics.h_ratio": 3.0, "numerics.t_end": 6.0,

@@ -11,7 +11,8 @@
 #   isph/wetting.py, so that the drop's macroscopic (cap-fit) angle is theta; Eq. 24's
 #   drops meet the wall at theta only within ~h of the contact line (cap fit 56/89/125
 #   deg for 30/60/90 at R0/dx 20, renormalised).  Tabulated: 2D, renormalised, mirror
-#   wall, h/dx 3, 3.5, 3.75, theta 20-124 deg (h/dx 3: 27-124), e.g.
+#   wall, h/dx 3, 3.5, 3.75, theta 20-124 deg (h/dx 3: 27-124); 3D h/dx 3, 45-115 deg
+#   (--set dim=3 --set numerics.h_ratio=3 --set numerics.dx=0.125), e.g.
 #   --set numerics.pressure_gradient=renormalised --set wall.wetting_model=calibrated
 # geometry.shape: cap (default) or film (a flat periodic layer of thickness radius).
 #   Paper's set: 30, 60, 90, 150.  For theta > 90 add gravity to keep the drop down, e.g.

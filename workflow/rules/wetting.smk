@@ -31,3 +31,82 @@ rule fig_wetting:
         "../envs/isph.yaml"
     script:
         "../scripts/fig_wetting.py"
+
+
+# ---------------------------------------------------------------- regenerate the table
+# Rerun every row of the shipped wetting table isph/data/wetting_calibration.csv (one
+# relaxed sessile drop each, at the row's own R0/dx and t_end) and compare the angles.
+# Not part of the default target.
+#
+#   snakemake --cores 2 wetting_calibration    ~1.5 h on 2 cores (2D rows 30 s at
+#                                              R0/dx 20, 3-4 min at 40; 3D rows ~2 min)
+#
+# Outputs:
+#   results/wetting_calibration/rows/d{dim}_hr{h}_{gradient}_{wall}_r{ratio}_n{R0/dx}.csv
+#   results/wetting_calibration/wetting_calibration.csv   the regenerated table
+#   results/wetting_calibration/compare.md                regenerated angle beside the shipped one
+# To ship the regenerated table: cp results/wetting_calibration/wetting_calibration.csv isph/data/
+import sys as _wet_sys
+
+if str(REPO) not in _wet_sys.path:
+    _wet_sys.path.insert(0, str(REPO))
+from isph import wetting as _wet  # noqa: E402
+
+WET_ROW = ("results/wetting_calibration/rows/"
+           "d{dim}_hr{h_ratio}_{gradient}_{wall}_r{ratio}_n{radius_dx}_t{t_end}.csv")
+WET_ROWS = [WET_ROW.format(dim=int(r["dim"]), h_ratio=f"{r['h_ratio']:g}",
+                           gradient=r["pressure_gradient"], wall=r["wall_pressure"],
+                           ratio=f"{r['ratio']:g}", radius_dx=int(r["radius_dx"]),
+                           t_end=f"{r['t_end']:g}")
+            for r in _wet.read_table()]
+
+
+rule wetting_calibration:
+    input:
+        "results/wetting_calibration/compare.md",
+
+
+rule wetting_calibration_row:
+    output:
+        WET_ROW,
+    log:
+        "results/logs/wetting_calibration/"
+        "d{dim}_hr{h_ratio}_{gradient}_{wall}_r{ratio}_n{radius_dx}_t{t_end}.log",
+    benchmark:
+        ("results/benchmarks/wetting_calibration/"
+         "d{dim}_hr{h_ratio}_{gradient}_{wall}_r{ratio}_n{radius_dx}_t{t_end}.tsv")
+    wildcard_constraints:
+        dim="[23]",
+        gradient="symmetric|renormalised",
+        wall="mirror|deficit",
+        radius_dx=r"\d+",
+        h_ratio=r"[0-9.]+",
+        ratio=r"[0-9.]+",
+        t_end=r"[0-9.]+",
+    params:
+        py=PY,
+    threads: 1
+    resources:
+        runtime=30,
+        mem_mb=2000,
+    conda:
+        "../envs/isph.yaml"
+    shell:
+        "{params.py} -m isph.wetting --dim {wildcards.dim} --h-ratio {wildcards.h_ratio} "
+        "--pressure-gradient {wildcards.gradient} --wall-pressure {wildcards.wall} "
+        "--ratios {wildcards.ratio} --radius-dx {wildcards.radius_dx} "
+        "--t-end {wildcards.t_end} --write --table {output} > {log} 2>&1"
+
+
+rule wetting_calibration_compare:
+    input:
+        WET_ROWS,
+    output:
+        table="results/wetting_calibration/wetting_calibration.csv",
+        md="results/wetting_calibration/compare.md",
+    log:
+        "results/logs/wetting_calibration/compare.log",
+    conda:
+        "../envs/isph.yaml"
+    script:
+        "../scripts/wetting_compare.py"
