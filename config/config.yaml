@@ -251,6 +251,13 @@ capillary_rise:                # Table 1: rise in a 2D slot, theta = 30 deg
       - {name: w0.50mm, geometry.width: 0.5e-3, initial.column_height: 5.0e-3}
       - {name: w0.75mm, geometry.width: 0.75e-3, initial.column_height: 3.25e-3}
       - {name: w1.00mm, geometry.width: 1.0e-3, initial.column_height: 2.5e-3}
+      # beside the paper's setting: renormalised pressure force, calibrated wall and the
+      # one-sided density relaxation (isph/pressure.py) at h/dx 3.5 (a calibrated h/dx)
+      - &rise_isph {name: w0.50mm_cal, geometry.width: 0.5e-3, initial.column_height: 4.6e-3,
+         numerics.h_ratio: 3.5, numerics.pressure_gradient: renormalised,
+         wall.wetting_model: calibrated, numerics.density_relaxation: 0.05}
+      - {<<: *rise_isph, name: w0.75mm_cal, geometry.width: 0.75e-3, initial.column_height: 3.2e-3}
+      - {<<: *rise_isph, name: w1.00mm_cal, geometry.width: 1.0e-3, initial.column_height: 2.45e-3}
   paper:                       # the paper: dx = 0.03125 mm, h/dx = 3.5, flat start
     set: {numerics.dx: 3.125e-5, numerics.h_ratio: 3.5, numerics.t_end: 0.3}
     cases:

@@ -110,6 +110,12 @@ CORE: dict[str, Param] = {
     "numerics.kappa_clip": Param(True, "bool", "-", "Nair–Tomar model: drop the p_o coupling of "
                                  "particles whose kernel is overfull (κ − Σc > 0), which keeps the "
                                  "PPE matrix diagonally dominant; false = paper's Eq. 6 as printed"),
+    "numerics.density_relaxation": Param(0.0, "float", "-", "α of the one-sided "
+                                          "density-invariant PPE source α (φ − 1)_+/Δt² "
+                                          "(φ the kernel fill): pushes out a fraction α of "
+                                          "an overfull kernel's excess per step; 0 = the "
+                                          "paper's divergence-free source (isph/pressure.py)",
+                                          lo=0.0, hi=1.0),
     "numerics.preconditioner": Param("auto", "choice", "-", "PPE preconditioner: auto "
                                      "(default: jacobi until a solve needs more than 80 (2D) / "
                                      "50 (3D) iterations or fails, then amg for the rest of the "

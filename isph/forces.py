@@ -302,31 +302,56 @@ def _fill_ramp(fill, lo, hi):
 
 
 
-def _fill_weight_impl(x, nf, indptr, indices, lengths, h, V, ksum_full, lo, hi, fdef):
-    """Scale fdef[i] by the kernel fill of fluid i (Σ_b V W_ab over liquid, wall and
-    solid neighbours, self included, over the full lattice's): 0 below ``lo``, 1 above
-    ``hi``, linear between.  Each iteration writes only its own row."""
+@njit
+def _row_fill(x, i, indptr, indices, lengths, h, V, ksum_full):
+    """Kernel fill of particle i: Σ_b V W_ab over its neighbours (liquid, wall, solid;
+    self included) over the full lattice's sum ``ksum_full`` (1 on the lattice)."""
     d = x.shape[1]
     L0, L1, L2 = lengths[0], lengths[1], lengths[2]
-    w0 = kernels.w(0.0, h, d)
+    s = kernels.w(0.0, h, d)
+    xi0 = x[i, 0]
+    xi1 = x[i, 1]
+    xi2 = x[i, 2] if d == 3 else 0.0
+    for k in range(indptr[i], indptr[i + 1]):
+        j = indices[k]
+        dx0 = min_image(xi0 - x[j, 0], L0)
+        dx1 = min_image(xi1 - x[j, 1], L1)
+        dx2 = min_image(xi2 - x[j, 2], L2) if d == 3 else 0.0
+        s += kernels.w(math.sqrt(dx0 * dx0 + dx1 * dx1 + dx2 * dx2), h, d)
+    return V * s / ksum_full
+
+
+def _fill_weight_impl(x, nf, indptr, indices, lengths, h, V, ksum_full, lo, hi, fdef):
+    """Scale fdef[i] by the kernel fill of fluid i (:func:`_row_fill`): 0 below ``lo``,
+    1 above ``hi``, linear between.  Each iteration writes only its own row."""
     for i in prange(nf):
-        s = w0
-        xi0 = x[i, 0]
-        xi1 = x[i, 1]
-        xi2 = x[i, 2] if d == 3 else 0.0
-        for k in range(indptr[i], indptr[i + 1]):
-            j = indices[k]
-            dx0 = min_image(xi0 - x[j, 0], L0)
-            dx1 = min_image(xi1 - x[j, 1], L1)
-            dx2 = min_image(xi2 - x[j, 2], L2) if d == 3 else 0.0
-            s += kernels.w(math.sqrt(dx0 * dx0 + dx1 * dx1 + dx2 * dx2), h, d)
-        wgt = _fill_ramp(V * s / ksum_full, lo, hi)
+        wgt = _fill_ramp(_row_fill(x, i, indptr, indices, lengths, h, V, ksum_full), lo, hi)
         fdef[i, 0] *= wgt
         fdef[i, 1] *= wgt
         fdef[i, 2] *= wgt
 
 
 _FILL_WEIGHT = dual(_fill_weight_impl)
+
+
+def _kernel_fill_impl(x, nf, indptr, indices, lengths, h, V, ksum_full, out):
+    """out[i] = kernel fill of fluid i (:func:`_row_fill`); each iteration writes its own row."""
+    for i in prange(nf):
+        out[i] = _row_fill(x, i, indptr, indices, lengths, h, V, ksum_full)
+
+
+_KERNEL_FILL = dual(_kernel_fill_impl)
+
+
+def kernel_fill(x, nf, indptr, indices, lengths, h, V, ksum_full):
+    """Kernel fill Σ_b V W_ab / (the full lattice's sum) of fluid rows 0..nf−1 (nf,):
+    1 in a lattice bulk, < 1 where the kernel is cut (free surface), > 1 where the
+    liquid is packed denser than one particle per Δx^d."""
+    if not ksum_full > 0.0:
+        raise ValueError(f"ksum_full must be > 0, got {ksum_full!r}")
+    out = np.empty(int(nf))
+    _KERNEL_FILL(int(indptr[nf]), x, int(nf), indptr, indices, lengths, h, V, ksum_full, out)
+    return out
 
 
 def deficit_fill_weight(x, nf, indptr, indices, lengths, h, V, ksum_full, fdef,

@@ -133,7 +133,8 @@ class Simulation:
                        tol=cfg["numerics.ppe_tol"], maxiter=cfg["numerics.ppe_maxiter"],
                        solver=cfg["numerics.solver"], preconditioner=cfg["numerics.preconditioner"],
                        heuristic_threshold=cfg["numerics.heuristic_threshold"],
-                       clip=cfg["numerics.kappa_clip"])
+                       clip=cfg["numerics.kappa_clip"],
+                       density_relaxation=cfg["numerics.density_relaxation"])
         self.p_o = cfg["numerics.p_ambient"]
         self.renormalise = cfg["numerics.pressure_gradient"] == "renormalised"
         # wetting deficit per fluid particle (numerics.wall_pressure: deficit), else None

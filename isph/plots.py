@@ -418,12 +418,14 @@ def table1(df):
     rows = []
     for _, r in df.sort_values("geometry.width").iterrows():
         w_mm = 1e3 * r["geometry.width"]
+        model = r.get("wall.wetting_model")
+        model = model if isinstance(model, str) else "eq24"
         paper = PAPER_TABLE1.get(round(w_mm, 2), (math.nan, math.nan))
 
         def mm(key):
             v = r.get(key)
             return 1e3 * float(v) if v is not None and np.isfinite(v) else math.nan
-        rows.append({"width_mm": w_mm,
+        rows.append({"width_mm": w_mm, "wetting_model": model,
                      "jurin_bottom_mm": mm("rise.jurin_bottom"),
                      "jurin_mean_mm": mm("rise.jurin_mean"),
                      "sph_bottom_mm": mm("rise.height_bottom"),
@@ -446,15 +448,25 @@ def fig_table1(t1):
         k = np.nanmean(t1["jurin_bottom_mm"] * t1["width_mm"])
         ww = np.linspace(0.8 * w.min(), 1.1 * w.max(), 50)
         ax.plot(ww, k / ww, "k-", lw=0.9, label="Jurin (meniscus bottom)")
-    ax.plot(w, t1["jurin_mean_mm"], "k:", marker=".", label="Jurin + meniscus (mean)")
-    ax.plot(w, t1["sph_bottom_mm"], "o", color="C0", label="isph: bottom")
-    ax.plot(w, t1["sph_mean_mm"], "s", mfc="none", color="C0", label="isph: mean")
-    ax.plot(w, t1["paper_sph_mm"], "^", color="C3", mfc="none", label="paper SPH")
-    ax.plot(w, t1["paper_analytic_mm"], "v", color="0.4", mfc="none", label="paper analytic")
+    first = t1.drop_duplicates("width_mm")
+    ax.plot(first["width_mm"], first["jurin_mean_mm"], "k:", marker=".",
+            label="Jurin + meniscus (mean)")
+    models = t1["wetting_model"] if "wetting_model" in t1 else ["eq24"] * len(t1)
+    for k, m in enumerate(dict.fromkeys(models)):
+        sel = t1[np.asarray(models) == m]
+        tag = {"eq24": "Eq. 24 wall", "calibrated": "calibrated wall"}.get(m, m)
+        ax.plot(sel["width_mm"], sel["sph_bottom_mm"], "o", color=f"C{2 * k}",
+                label=f"isph, {tag}: bottom")
+        ax.plot(sel["width_mm"], sel["sph_mean_mm"], "s", mfc="none", color=f"C{2 * k}",
+                label=f"isph, {tag}: mean")
+    ax.plot(first["width_mm"], first["paper_sph_mm"], "^", color="C3", mfc="none",
+            label="paper SPH")
+    ax.plot(first["width_mm"], first["paper_analytic_mm"], "v", color="0.4", mfc="none",
+            label="paper analytic")
     ax.set_xlabel("slot width [mm]")
     ax.set_ylabel("rise height [mm]")
     ax.set_title("Capillary rise, θ = 30° (Table 1)")
-    ax.legend()
+    ax.legend(fontsize=7)
     fig.tight_layout()
     return fig
 

@@ -57,8 +57,20 @@ Experimental: with the fade the capillary rise (Δx 0.0625 mm, w 0.5 mm, renorma
 still collapses, later (t = 0.085 s of 0.3 s), and a 150° flat layer without gravity
 leaves the wall (it stayed at 1.09 Δx without the fade).
 
-Projection: with velocity Verlet the pressure acceleration enters the velocity with
-weight Δt/2, so the PPE reads L(p) = ∇·u* / (Δt/2), ∇·u_a = −(1/ρ_a) Σ m_b u_ab·∇_aW_ab.
+Projection: a full step, u^{n+1} = u** − Δt ∇p/ρ, so the PPE reads L(p) = ∇·u** / Δt,
+∇·u_a = −(1/ρ_a) Σ m_b u_ab·∇_aW_ab (the argument ``dt_half`` of :meth:`PPE.assemble`
+is that Δt).
+
+Over-density (``numerics.density_relaxation`` α, default 0 = the paper's divergence-free
+source): the projection keeps ∇·u = 0 but does not restore a number density that has
+drifted, and a wetted slot packs its liquid 5–7 % denser than one particle per Δx^d
+(capillary rise, calibrated wall; measured by :mod:`isph.measure.rise`'s ``slot_fill``),
+which makes the column that much heavier.  With α > 0 each fluid row's source gains
+α (φ_a − 1)_+ / Δt², φ_a = Σ_b V W_ab / (the full lattice's sum) its kernel fill: the
+density-invariant source of ISPH (Shao & Lo 2003; combined with the divergence source
+as in Hu & Adams 2007 and Asai et al. 2012), here one-sided — only an overfull kernel
+is pushed out (a fraction α of its excess per step), so that free surfaces and contact
+lines, where the kernel is cut (φ < 1), are left to the Nair–Tomar model as before.
 
 The system is written as A p = b with A = −L (positive diagonal, negative
 off-diagonals, symmetric for equal particle volumes) and solved with Jacobi-PCG
@@ -88,7 +100,7 @@ import numpy as np
 from . import kernels
 from ._numba import dual, njit, prange
 from .config import have_pyamg, ppe_option_error
-from .forces import _NO_DEFICIT
+from .forces import _NO_DEFICIT, kernel_fill
 from .neighbors import min_image
 
 MODES = {"nair_tomar": 0, "none": 1, "heuristic": 2}
@@ -504,7 +516,7 @@ class PPE:
 
     def __init__(self, dim, dx, h, rho, eps, mode="nair_tomar", p_o=0.0, tol=1e-8,
                  maxiter=5000, solver="cg", preconditioner="jacobi", heuristic_threshold=0.9,
-                 clip=True, matrix_dtype="float64"):
+                 clip=True, matrix_dtype="float64", density_relaxation=0.0):
         if mode not in MODES:
             raise ValueError(f"unknown free-surface model {mode!r}")
         msg = ppe_option_error(solver, preconditioner, mode)
@@ -517,6 +529,11 @@ class PPE:
         self.solver, self.preconditioner = solver, preconditioner
         self.threshold = float(heuristic_threshold)
         self.clip = bool(clip)
+        self.density_relaxation = float(density_relaxation)
+        if not (math.isfinite(self.density_relaxation) and 0.0 <= self.density_relaxation <= 1.0):
+            raise ValueError(f"numerics.density_relaxation must be in [0, 1], got "
+                             f"{density_relaxation!r}")
+        self.fill_max = None
         # float32 storage of the off-diagonal coefficients is kept for the benchmark
         # (benchmarks/ppe_float32.py): it measured no faster (0.89-1.06x), so the engine
         # stores float64
@@ -586,6 +603,16 @@ class PPE:
             self.ksum_full, self.threshold, self.clip, hptr, self.hidx, self.hcoef,
             self.diag, self.rhs, self.deficiency, self.flagged, buf, own, own_idx)
         self.hptr, self.ibase, self.nf = hptr, ibase, nf
+        if self.density_relaxation > 0.0 and nf > 0:
+            # over-density source (module doc): a fraction α of each row's excess kernel
+            # fill is pushed out per step; under-full rows (free surface, contact lines)
+            # are left to the divergence source and the Dirichlet model
+            fill = kernel_fill(x, nf, indptr, indices, lengths, self.h, self.V, self.ksum_full)
+            excess = np.maximum(fill - 1.0, 0.0)
+            if self.mode == "heuristic":
+                excess[self.flagged] = 0.0
+            self.rhs += self.density_relaxation * excess / (dt_half * dt_half)
+            self.fill_max = float(fill.max())
 
     def matrix(self):
         """The assembled A as a scipy CSR matrix (for tests and the scipy solvers)."""

@@ -205,3 +205,39 @@ def test_aux_matrix_stays_definite_where_no_near_neighbour_is_kept(monkeypatch):
     assert P.diagonal().min() > 0
     p = ppe.solve(np.zeros(len(x)))
     assert np.linalg.norm(ppe.rhs - A @ p) < 1e-10 * np.linalg.norm(ppe.rhs)
+
+
+def test_density_relaxation_pushes_out_only_an_overfull_kernel():
+    """numerics.density_relaxation α: a disc packed at 0.95 Δx (kernel fill in its bulk
+    ≈ 1/0.95² = 1.108) gains α (φ − 1)/Δt² in the source of exactly its overfull rows,
+    φ the kernel sum computed here directly; the rows near the free surface, where the
+    kernel is cut (φ ≤ 1), keep the divergence-free source."""
+    from isph import kernels
+    dim, dx, hr, R, dt = 2, 0.1, 3.0, 1.6, 0.01
+    h = hr * dx
+    x = centred_lattice(R, dx, dim)
+    x = x[(x ** 2).sum(1) < R * R]
+    x *= 0.95
+    inner = (x ** 2).sum(1) < (0.95 * R - 2 * h) ** 2     # full kernel support
+    n = len(x)
+    box = Box([-2 * R] * dim, [2 * R] * dim, [False] * dim, dim)
+    ip, ind = build_neighbors(x, np.ones(n, bool), box, 2 * h)
+    rng = np.random.default_rng(3)
+    vel = 0.01 * rng.standard_normal(x.shape)
+    b = {}
+    for a in (0.0, 0.1):
+        ppe = PPE(dim, dx, h, 1.0, 0.01 * h, density_relaxation=a)
+        ppe.assemble(x, vel, np.zeros(n, np.int8), n, ip, ind, box.lengths,
+                     np.zeros_like(x), dt)
+        b[a] = ppe.rhs.copy()
+    r = np.linalg.norm(x[:, None, :] - x[None, :, :], axis=2)
+    w = np.vectorize(lambda q: kernels.w(q, h, dim))(r)
+    phi = dx ** dim * w.sum(1) / ppe.ksum_full
+    expected = 0.1 * np.maximum(phi - 1.0, 0.0) / dt ** 2
+    assert np.allclose(b[0.1] - b[0.0], expected, rtol=1e-10, atol=1e-9)
+    assert phi[inner].min() > 1.05 and (b[0.1] - b[0.0])[inner].min() > 0
+    surface = (x ** 2).sum(1) > (0.95 * R - 0.5 * h) ** 2
+    assert phi[surface].max() < 1.0 and np.all(b[0.1][surface] == b[0.0][surface])
+    assert ppe.fill_max == pytest.approx(phi.max())
+    with pytest.raises(ValueError, match="density_relaxation"):
+        PPE(dim, dx, h, 1.0, 0.01 * h, density_relaxation=-0.1)
