@@ -170,6 +170,8 @@ def test_outer_level_fit_removes_the_outer_menisci():
     assert res["mean_column"] == pytest.approx(z_inf + 40 * dx - fit["level"], abs=0.6 * dx)
     with pytest.raises(ValueError, match="outer level"):
         outer_level_fit(xs, top, face_lo, face_hi, L, lc, min_distance=0.6 * span)
+    with pytest.raises(ValueError, match="cannot be fitted"):    # a 3 l_c reservoir
+        outer_level_fit(xs, top, face_lo, face_hi, (face_hi - face_lo) + 3 * lc, lc)
     with pytest.raises(ValueError, match="capillary_length"):
         outer_level_fit(xs, top, face_lo, face_hi, L, -lc)
     with pytest.raises(ValueError, match="face_lo"):

@@ -366,7 +366,8 @@ def measure_rise(path, max_frames=60):
     Heights above the outer level (:func:`~isph.measure.rise.rise_height`): the outer
     level is the far-field level z∞ of the reservoir, fitted with the two outer menisci's
     exponential tails (:func:`~isph.measure.rise.outer_level_fit`, strips ≥ 2 l_c from
-    the plates); ``outer_level_mean`` is the plain mean over the middle half of the
+    the plates; in a box whose reservoir is shorter than 6 l_c the mean below, with
+    ``outer_level_method`` saying so); ``outer_level_mean`` is the plain mean over the middle half of the
     reservoir (until session 9 the reference: it stands 0.03–0.04 mm above z∞ in the
     default 10 l_c box, i.e. it read the rise 0.7–1.4 % low); the meniscus
     bottom is the top at the slot centre; the mean column height is the mean height of
@@ -388,6 +389,8 @@ def measure_rise(path, max_frames=60):
         strip tops about the tail fit [m]
     outer_level_mean, outer_tail_amplitude : mean top over the middle half of the
         reservoir, and the fitted amplitude A of the outer menisci's tails [m]
+    outer_level_method : "tail_fit", or "mean (reservoir < 6 l_c)" where the box is too
+        narrow to fit the far-field level (outer_level is then the mean, as before)
     error_vs_mean_level : height_mean/jurin_mean − 1 with heights from outer_level_mean
     height_area, error_area : area height [m] (last frame) and height_area/jurin_mean − 1
     slot_fill : particles per Δx² in the column below the meniscus (last frame; 1 = the
@@ -412,8 +415,10 @@ def measure_rise(path, max_frames=60):
         x = fr.x[_fluid(fr)].copy()
         x[:, 0] = (x[:, 0] + 0.5 * L) % L - 0.5 * L
         return _rise.rise_height(x, -0.5 * w, 0.5 * w, der.dx, outside=outside, tail=tail)
-    tail = {"face_lo": -0.5 * w - t_pl, "face_hi": 0.5 * w + t_pl, "period": L,
-            "capillary_length": lay["capillary_length"]}
+    lc = lay["capillary_length"]
+    # the tail fit needs a reservoir of at least 6 l_c between the plates (rise.py)
+    tail = ({"face_lo": -0.5 * w - t_pl, "face_hi": 0.5 * w + t_pl, "period": L,
+             "capillary_length": lc} if span >= 6.0 * lc else None)
     series = _subsample(frames, max_frames)
     hs = [heights(fr) for fr in series]
     last = hs[-1]
@@ -430,6 +435,7 @@ def measure_rise(path, max_frames=60):
            "error_bottom": _num(last["meniscus_bottom"] / ex["height_bottom"] - 1.0),
            "outer_level": last["outer_level"], "outer_level_std": last["outer_level_std"],
            "outer_level_mean": last["outer_level_mean"],
+           "outer_level_method": "tail_fit" if tail else "mean (reservoir < 6 l_c)",
            "outer_tail_amplitude": _num(last["tail_amplitude"]),
            "error_vs_mean_level": _num((last["mean_column"] + last["outer_level"]
                                         - last["outer_level_mean"]) / ex["height_mean"] - 1.0),

@@ -110,8 +110,11 @@ def outer_level_fit(xs, top, face_lo, face_hi, period, capillary_length, *, min_
     The strips between the right plate's outer face ``face_hi`` and the left plate's
     outer face ``face_lo`` + ``period`` (around the period) are fitted by least squares
     with z = z∞ + A [exp(−d₁/l_c) + exp(−d₂/l_c)], d₁ = distance to ``face_hi``, d₂ to
-    the other face, using the strips with min(d₁, d₂) ≥ ``min_distance`` (default
-    min(2 l_c, span/4), span = the reservoir's free length).
+    the other face, using the strips with min(d₁, d₂) ≥ ``min_distance`` (default 2 l_c).
+    The reservoir's free length (span) must leave at least 2 l_c of strips between the
+    two excluded bands (span ≥ 2·min_distance + 2 l_c, i.e. 6 l_c by default): in a
+    narrower box the two tails overlap everywhere and z∞ would be an extrapolation
+    (a 6 mm box, span 2.7 l_c, put it 1 mm below the liquid) — a ValueError.
 
     Parameters
     ----------
@@ -133,8 +136,12 @@ def outer_level_fit(xs, top, face_lo, face_hi, period, capillary_length, *, min_
     if not (hi > lo and span > 0):
         raise ValueError(f"need face_lo < face_hi and face_hi - face_lo < period, got "
                          f"{face_lo!r}, {face_hi!r}, {period!r}")
-    dmin = min(2.0 * lc, 0.25 * span) if min_distance is None else float(
+    dmin = 2.0 * lc if min_distance is None else float(
         _check_positive(min_distance, "min_distance"))
+    if span < 2.0 * dmin + 2.0 * lc:
+        raise ValueError(f"the reservoir between the plates ({span:.4g} m) is shorter than "
+                         f"2 min_distance + 2 l_c = {2.0 * dmin + 2.0 * lc:.4g} m: its far-field "
+                         "level cannot be fitted (outer level)")
     d1 = np.mod(xs - hi, period)
     d2 = span - d1
     use = (d1 < span) & (np.minimum(d1, d2) >= dmin)
