@@ -298,8 +298,10 @@ def test_capillary_rise_liquid_climbs(rise):
     assert r["height_contact"] > r["height_bottom"]  # θ < 90°: concave meniscus
 
 
-@pytest.mark.xfail(strict=True, reason="rise −55 % here (1.17 mm vs 2.59 mm), −69 % at "
-                   "Δx = 0.0625 mm (0.79 mm): σ_eff cos θ_eff ≈ 0.3–0.45 σ cos θ (module doc)")
+@pytest.mark.xfail(strict=True, reason="rise −56 % here (1.14 mm vs 2.59 mm; Eq. 24's wall, "
+                   "symmetric pressure force), −69 % at Δx = 0.0625 mm (0.79 mm, an earlier "
+                   "session's area height): "
+                   "σ_eff cos θ_eff ≈ 0.3–0.45 σ cos θ (module doc)")
 def test_capillary_rise_matches_jurin(rise):
     """Paper §3.3 target: within 3 % of Jurin with the meniscus correction."""
     r = METRICS["rise"](rise)

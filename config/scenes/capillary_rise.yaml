@@ -16,8 +16,13 @@
 #
 # wall.wetting_model: eq24 (the paper's Eq. 24) or calibrated (isph/wetting.py: s_ls/s_ll
 #   such that a sessile drop's macroscopic angle is theta; needs
-#   numerics.pressure_gradient: renormalised).  Measured at dx 0.0625 mm (w 0.5 mm):
-#   Eq. 24 -45 % of Jurin, calibrated: see README.
+#   numerics.pressure_gradient: renormalised).  Measured at dx 0.0625 mm, t 0.3 s
+#   (heights from the surface, isph measure rise): Eq. 24 -44 % (w 0.5 mm); calibrated
+#   -15.1 / -13.2 / -9.2 % (w 0.5 / 0.75 / 1.0 mm), with
+#   numerics.density_relaxation: 0.05 as well -9.1 / -1.8 / +1.6 % (1.0 mm at t 0.6 s;
+#   see README).
+# numerics.density_relaxation: the slot packs its liquid 5-7 % denser than one particle
+#   per dx^2 (slot_fill), which makes the column heavier; 0.05 takes that out.
 #
 # Reference: Jurin h_b = 2 sigma cos(theta)/(rho g w) (meniscus bottom) and, with the
 # meniscus correction, the mean column height h_b + A_men/w (isph/measure/rise.py).
