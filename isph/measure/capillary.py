@@ -376,9 +376,9 @@ def measure_rise(path, max_frames=60):
     REFERENCES.md).  The primary comparison is the mean height with the meniscus
     correction (``error``): it averages over the surface particles, while the bottom is
     one strip of them.  The area height (liquid area between the plates / w, the primary
-    height until session 9) reads high by the slot's crowding: the wetted plates pack the
-    column 4.7–6.7 % denser than one particle per Δx² (``slot_fill``), which also makes
-    the SPH column that much heavier.
+    height until session 9) reads high by the slot's crowding: the calibrated wall packs
+    the column 5–7 % denser than one particle per Δx² (``slot_fill``), which also makes
+    the SPH column that much heavier (``numerics.density_relaxation`` removes it).
 
     Keys
     ----

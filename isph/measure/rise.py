@@ -12,9 +12,9 @@ reservoir surface far from the plates):
   strip of them.
 * area height — liquid area between the plates above the outer level divided by w
   (each particle a Δx × Δx cell).  Equal to h̄ only where the column holds one particle
-  per Δx²: a wetted slot crowds the liquid against its plates (measured 4.7–6.7 % more
-  particles per area at w/Δx = 16–8, ``slot_fill``), and the area height then reads
-  high by that factor — it was the primary height until session 9.
+  per Δx²: a wetted slot crowds its liquid (``slot_fill`` 1.05–1.07 at w/Δx = 16–8 with
+  the calibrated wall), and the area height then reads high by that factor — it was the
+  primary height until session 9.
 * contact-line height — the top of the liquid at the plates (reported, no reference).
 
 The paper's Table 1 does not say which height it lists.
@@ -27,7 +27,7 @@ outer meniscus) above the far-field level — 0.7–1.4 % of Jurin's height at w
 :func:`outer_level_fit` fits the far-field level z∞ and the tail amplitude A of
 z = z∞ + A [exp(−d₁/l_c) + exp(−d₂/l_c)] (the linearised meniscus, d₁, d₂ the distances
 to the two outer faces around the period) to the strip tops at least 2 l_c from both
-faces, where the linearisation holds to ≈ 1e-3 of the tail height.
+faces, where the linearisation is good to ≈ 0.5 % of the local tail height.
 """
 from __future__ import annotations
 

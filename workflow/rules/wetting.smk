@@ -38,11 +38,11 @@ rule fig_wetting:
 # relaxed sessile drop each, at the row's own R0/dx and t_end) and compare the angles.
 # Not part of the default target.
 #
-#   snakemake --cores 2 wetting_calibration    ~1.5 h on 2 cores (2D rows 30 s at
-#                                              R0/dx 20, 3-4 min at 40; 3D rows ~2 min)
+#   snakemake --cores 2 wetting_calibration    ~45 min on 2 cores (2D rows 25-50 s at
+#                                              R0/dx 20, 6-7 min at 40; 3D rows ~2 min)
 #
 # Outputs:
-#   results/wetting_calibration/rows/d{dim}_hr{h}_{gradient}_{wall}_r{ratio}_n{R0/dx}.csv
+#   results/wetting_calibration/rows/d{dim}_hr{h}_{gradient}_{wall}_r{ratio}_n{R0/dx}_t{t_end}.csv
 #   results/wetting_calibration/wetting_calibration.csv   the regenerated table
 #   results/wetting_calibration/compare.md                regenerated angle beside the shipped one
 # To ship the regenerated table: cp results/wetting_calibration/wetting_calibration.csv isph/data/
