@@ -13,8 +13,10 @@ t1 = plots.table1(pd.read_csv(sm.input.table))
 t1.to_csv(sm.output.csv, index=False, float_format="%.4g")
 Path(sm.output.md).write_text(
     f"# Table 1: capillary rise in a 2D slot, θ = 30° ({sm.wildcards.suite})\n\n"
-    "Heights in mm above the outer level (the reservoir's far-field level, its outer\n"
-    "menisci fitted out): Jurin's law for the meniscus bottom and for the mean column\n"
+    "Heights in mm above the outer level (the reservoir's far-field level with its outer\n"
+    "menisci fitted out where the reservoir spans at least 6 l_c, else the mean reservoir\n"
+    "surface: rise.outer_level_method in the study's table): Jurin's law for the meniscus\n"
+    "bottom and for the mean column\n"
     "height (meniscus area included), this run's SPH values (sph_mean = the surface's mean\n"
     "height across the slot; sph_area = liquid area / w, high by slot_fill, the column's\n"
     "particles per dx²), and the paper's.\n\n"
