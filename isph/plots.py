@@ -454,7 +454,8 @@ def fig_table1(t1):
     models = t1["wetting_model"] if "wetting_model" in t1 else ["eq24"] * len(t1)
     for k, m in enumerate(dict.fromkeys(models)):
         sel = t1[np.asarray(models) == m]
-        tag = {"eq24": "Eq. 24 wall (paper)", "calibrated": "calibrated wall, renormalised"}.get(m, m)
+        tag = {"eq24": "Eq. 24 wall (paper)",
+               "calibrated": "calibrated wall, renormalised"}.get(m, m)
         ax.plot(sel["width_mm"], sel["sph_bottom_mm"], "o", color=f"C{2 * k}",
                 label=f"isph, {tag}: bottom")
         ax.plot(sel["width_mm"], sel["sph_mean_mm"], "s", mfc="none", color=f"C{2 * k}",
