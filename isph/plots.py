@@ -799,7 +799,7 @@ def fig_wetting(df, calibration):
     ax.set_xlabel("strength ratio s_ls/s_ll")
     ax.set_ylabel("macroscopic angle [deg]")
     ax.set_ylim(0, 180)
-    ax.set_title("(a) calibration (R₀/Δx = 20)")
+    ax.set_title("(a) calibration (2D: R₀/Δx 20–40; 3D: 10)")
     ax.legend(fontsize=6)
     th = np.array([0.0, 180.0])
     axb.fill_between(th, th - 3, th + 3, color="0.85", label="±3°")
