@@ -219,14 +219,17 @@ def measure_row(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx
     return row
 
 
+def row_key(r):
+    """A table row's identity, also its sort order: combination and strength ratio."""
+    return (r["dim"], r["pressure_gradient"], r["wall_pressure"], round(r["h_ratio"], 9),
+            round(r["ratio"], 9))
+
+
 def write_rows(new, path=TABLE):
-    """Insert or replace rows (same combination and ratio) in the table."""
-    def key(r):
-        return (r["dim"], r["pressure_gradient"], r["wall_pressure"], round(r["h_ratio"], 9),
-                round(r["ratio"], 9))
-    fresh = {key(r) for r in new}
-    rows = [r for r in read_table(path) if key(r) not in fresh] + list(new)
-    rows.sort(key=key)
+    """Insert or replace rows (same :func:`row_key`) in the table."""
+    fresh = {row_key(r) for r in new}
+    rows = [r for r in read_table(path) if row_key(r) not in fresh] + list(new)
+    rows.sort(key=row_key)
     tables.write_rows(path, rows, FIELDS)
 
 

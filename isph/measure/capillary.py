@@ -416,9 +416,8 @@ def measure_rise(path, max_frames=60):
         x[:, 0] = (x[:, 0] + 0.5 * L) % L - 0.5 * L
         return _rise.rise_height(x, -0.5 * w, 0.5 * w, der.dx, outside=outside, tail=tail)
     lc = lay["capillary_length"]
-    # the tail fit needs a reservoir of at least 6 l_c between the plates (rise.py)
     tail = ({"face_lo": -0.5 * w - t_pl, "face_hi": 0.5 * w + t_pl, "period": L,
-             "capillary_length": lc} if span >= 6.0 * lc else None)
+             "capillary_length": lc} if span >= _rise.tail_fit_min_span(lc) else None)
     series = _subsample(frames, max_frames)
     hs = [heights(fr) for fr in series]
     last = hs[-1]
@@ -442,7 +441,7 @@ def measure_rise(path, max_frames=60):
            "height_area": _num(last["area_height"]),
            "error_area": _num(last["area_height"] / ex["height_mean"] - 1.0),
            "slot_fill": _num(last["slot_fill"]),
-           "width": w, "capillary_length": lay["capillary_length"], "theta_deg": theta,
+           "width": w, "capillary_length": lc, "theta_deg": theta,
            "sigma": der.sigma, "t": _nums(tt), "heights_mean": _nums(hm),
            "heights_bottom": _nums([h["meniscus_bottom"] for h in hs]),
            "drift_mean": _num(drift),

@@ -104,6 +104,13 @@ def _tops(x, dx):
     return (uniq + 0.5) * dx, top
 
 
+def tail_fit_min_span(capillary_length, min_distance=None):
+    """Shortest reservoir [m] whose far-field level :func:`outer_level_fit` fits:
+    2 ``min_distance`` (default 2 l_c) + 2 l_c, i.e. 6 l_c by default."""
+    dmin = 2.0 * capillary_length if min_distance is None else min_distance
+    return 2.0 * dmin + 2.0 * capillary_length
+
+
 def outer_level_fit(xs, top, face_lo, face_hi, period, capillary_length, *, min_distance=None):
     """Far-field level of a periodic reservoir between two plates' outer faces [m].
 
@@ -138,9 +145,10 @@ def outer_level_fit(xs, top, face_lo, face_hi, period, capillary_length, *, min_
                          f"{face_lo!r}, {face_hi!r}, {period!r}")
     dmin = 2.0 * lc if min_distance is None else float(
         _check_positive(min_distance, "min_distance"))
-    if span < 2.0 * dmin + 2.0 * lc:
+    need = tail_fit_min_span(lc, dmin)
+    if span < need:
         raise ValueError(f"the reservoir between the plates ({span:.4g} m) is shorter than "
-                         f"2 min_distance + 2 l_c = {2.0 * dmin + 2.0 * lc:.4g} m: its far-field "
+                         f"2 min_distance + 2 l_c = {need:.4g} m: its far-field "
                          "level cannot be fitted (outer level)")
     d1 = np.mod(xs - hi, period)
     d2 = span - d1

@@ -8,18 +8,13 @@ from isph import wetting as wet
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 
 
-def key(r):
-    return (r["dim"], round(r["h_ratio"], 9), r["pressure_gradient"], r["wall_pressure"],
-            round(r["ratio"], 9))
-
-
 def fmt(v):
     return "—" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.1f}"
 
 
 with open(sm.log[0], "w") as log:
     sys.stderr = log
-    shipped = {key(r): r for r in wet.read_table()}
+    shipped = {wet.row_key(r): r for r in wet.read_table()}
     rows = [r for path in sm.input for r in wet.read_table(path)]
     Path(sm.output.table).unlink(missing_ok=True)
     wet.write_rows(rows, sm.output.table)
@@ -27,8 +22,8 @@ with open(sm.log[0], "w") as log:
              "", "Cap-fit angle [deg] of the relaxed sessile drop, late mean.", "",
              "| dim | h/Δx | pressure gradient | wall | s_ls/s_ll | R₀/Δx | status | "
              "shipped | now | difference |", "|---|---|---|---|---|---|---|---|---|---|"]
-    for r in sorted(rows, key=key):
-        old = shipped.get(key(r), {})
+    for r in sorted(rows, key=wet.row_key):
+        old = shipped.get(wet.row_key(r), {})
         a0, a1 = old.get("angle_capfit"), r.get("angle_capfit")
         diff = a1 - a0 if a0 is not None and a1 is not None else None
         lines.append(f"| {r['dim']} | {r['h_ratio']:g} | {r['pressure_gradient']} | "
