@@ -362,6 +362,9 @@ class Simulation:
                         self.writer.write_frame(self.frame())
                         _fault_injection(self.writer.n_frames())
                     next_out += every
+                    # a run resumed from this frame starts with a fresh AMG hierarchy:
+                    # so does this one (bitwise resumes)
+                    self.ppe.reset_preconditioner()
                     self.timings.add("output", t0)
                 prog.update(st, self.ppe.last_iterations)
                 if stop:

@@ -86,7 +86,14 @@ sum equals the full matrix's, and keeps each row's free-surface and wall part
 D_a = A_aa + Σ_b A_ab.  P and A discretise the same operator with the same boundary
 conditions, so they are spectrally equivalent and the iteration count stops growing
 with N; a V-cycle on P costs about one mat-vec with A.  Measured (2D drop, N = 10⁵,
-h/Δx = 3.75): 179 → 22 iterations.  Below ~2·10⁴ fluid particles Jacobi's cheaper
+h/Δx = 3.75): 179 → 22 iterations.  pyamg builds the hierarchy; the cycle itself runs
+compiled (:class:`isph.amg.VCycle`, pyamg's cycle operation for operation), and the
+hierarchy is kept for ``AMG_REUSE_SOLVES`` solves — a kept hierarchy is the exact
+V-cycle of a slightly older SPD matrix, so CG on the current matrix stays exact and only
+its iteration count can grow (rebuilt sooner when it grows by ``AMG_REBUILD_GROWTH``;
+a solve it cannot finish is continued with a fresh one; dropped after every output
+frame so that resumed runs stay bitwise).  Both together: 1.8–1.9× faster solves
+(benchmarks/amg_vcycle.py).  Below ~2·10⁴ fluid particles Jacobi's cheaper
 iterations win (results/bench/README.md), hence the default ``auto``: Jacobi until a
 solve needs more than ``AUTO_SWITCH_ITERATIONS`` (or fails), then AMG.
 Models: ``nair_tomar`` (above), ``none`` (D = 0; pure Neumann, the mean pressure is
@@ -99,6 +106,7 @@ import numpy as np
 
 from . import kernels
 from ._numba import dual, njit, prange
+from .amg import VCycle
 from .config import have_pyamg, ppe_option_error
 from .forces import _NO_DEFICIT, kernel_fill
 from .neighbors import min_image
@@ -496,6 +504,32 @@ def _aux_entries(hptr, iarr, ibase, hcoef, nf, thr):
 AUTO_SWITCH_ITERATIONS = {2: 80, 3: 50}
 
 
+# the AMG hierarchy serves this many solves before it is rebuilt (sooner when a solve
+# needs more than AMG_REBUILD_GROWTH × the iterations of its first solve, + 2).
+# Measured (2 threads; solve ms a step, mean iterations, 40 / 20 steps): capillary rise
+# at the paper's Δx, 15,440 fluid: 1 → 136 (20.9), 5 → 108 (21.2), 10 → 116 (21.9),
+# 20 → 123 (22.9), 40 → 141 (25.7); 2D drop (scene file, Δx 0.0056, N = 102,048): 1 → 1061 (20.1), 5 → 827 (20.0),
+# 10 → 829 (20.4), 20 → 889 (20.4)
+AMG_REUSE_SOLVES = 5
+AMG_REBUILD_GROWTH = 1.25
+
+
+class _SingleLevel:
+    """A one-level pyamg "hierarchy" (a matrix below pyamg's coarse size): its direct
+    coarse solve as the preconditioner."""
+
+    def __init__(self, ml):
+        self.n = ml.levels[0].A.shape[0]
+        self._M = ml.aspreconditioner(cycle="V")
+
+    def __call__(self, r, out=None):
+        z = self._M @ r
+        if out is None:
+            return z
+        out[:] = z
+        return out
+
+
 SERIAL_NNZ = 200_000  # below this many matrix entries a serial solve beats thread wake-ups
 CHUNKS = 4            # accumulation chunks above SERIAL_NNZ (fixed: thread-count independent)
 
@@ -550,6 +584,12 @@ class PPE:
         self.use_amg = False
         self._amg_available = mode != "none" and have_pyamg()  # checked once
         self.last_preconditioner = "jacobi" if preconditioner == "auto" else preconditioner
+        # the AMG hierarchy is kept over several solves (AMG_REUSE_SOLVES)
+        self._vcycle = None
+        self._vcycle_age = 0
+        self._vcycle_it0 = 0
+        self._vcycle_stale = False
+        self.amg_setups = 0
         self.deficiency = None
         self.flagged = None
         self._hptr = np.zeros(1, dtype=np.int64)
@@ -694,8 +734,9 @@ class PPE:
         return (U + U.T + sp.diags(dvals)).tocsr()
 
     def _solve_aux_amg(self, b, x):
-        """CG on A, preconditioned by an AMG V-cycle of :meth:`aux_matrix`."""
-        import pyamg
+        """CG on A, preconditioned by an AMG V-cycle of :meth:`aux_matrix`'s hierarchy
+        (a kept one, see :meth:`_amg_preconditioner`).  A solve that a kept hierarchy
+        does not bring below the tolerance is continued once with a fresh one."""
         nf = self.nf
         bnorm = math.sqrt(_dot(b, b))
         if bnorm == 0.0:
@@ -707,23 +748,32 @@ class PPE:
         def A(v, out):
             _MATVEC(nnz, *args, v, qbuf, out, threshold=SERIAL_NNZ)
             return out
+        M, fresh = self._amg_preconditioner()
+        it, res = self._aux_cg(A, M, b, x, bnorm, self.maxiter)
+        if not res < self.tol and not fresh:
+            self._vcycle = None
+            M, fresh = self._amg_preconditioner()
+            it2, res = self._aux_cg(A, M, b, x, bnorm, self.maxiter)
+            it += it2
+        elif fresh:
+            self._vcycle_it0 = it
+        elif it > AMG_REBUILD_GROWTH * self._vcycle_it0 + 2:
+            self._vcycle_stale = True  # rebuilt before the next solve
+        return x, it, res
+
+    def _aux_cg(self, A, M, b, x, bnorm, maxiter):
+        """Preconditioned CG from x (updated in place).  Returns (iterations, residual)."""
+        nf = self.nf
         q = np.empty(nf)
         r = b - A(x, q)
         res = math.sqrt(_dot(r, r)) / bnorm
         if res < self.tol:
-            return x, 0, res
-        # weighting "local": the prolongation smoother's ω from row sums, not from a
-        # spectral-radius estimate started at a random vector (pyamg's default draws
-        # from numpy's global generator: the hierarchy, and so the bits of every solve,
-        # would differ between runs and a resumed run would not be bitwise)
-        ml = pyamg.smoothed_aggregation_solver(self.aux_matrix(), symmetry="symmetric",
-                                               smooth=("jacobi", {"weighting": "local"}))
-        M = ml.aspreconditioner(cycle="V")
-        z = M @ r
+            return 0, res
+        z = M(r)
         p = z.copy()
         rz = _dot(r, z)
         it = 0
-        while it < self.maxiter:
+        while it < maxiter:
             it += 1
             A(p, q)
             pq = _dot(p, q)
@@ -737,12 +787,43 @@ class PPE:
             res = math.sqrt(_dot(r, r)) / bnorm
             if res < self.tol:
                 break
-            z = M @ r
+            z = M(r, z)
             rz_new = _dot(r, z)
             p *= rz_new / rz
             p += z
             rz = rz_new
-        return x, it, res
+        return it, res
+
+    def reset_preconditioner(self):
+        """Drop the kept AMG hierarchy: the next AMG solve builds a fresh one.  The time
+        loop calls this after every frame it writes, so that a run resumed from a frame
+        rebuilds where the uninterrupted run did (resumes stay bitwise)."""
+        self._vcycle = None
+
+    def _amg_preconditioner(self):
+        """The V-cycle of the auxiliary matrix's hierarchy: the kept one, or a fresh one
+        when there is none, the particle count changed, it has served
+        ``AMG_REUSE_SOLVES`` solves, or the last solve needed more than
+        ``AMG_REBUILD_GROWTH`` times the iterations of its first.  A kept hierarchy is
+        the exact V-cycle of a slightly older (still symmetric positive-definite) matrix,
+        so CG stays exact and only its iteration count can grow."""
+        import pyamg
+        if (self._vcycle is None or self._vcycle.n != self.nf or self._vcycle_stale
+                or self._vcycle_age >= AMG_REUSE_SOLVES):
+            # weighting "local": the prolongation smoother's ω from row sums, not from a
+            # spectral-radius estimate started at a random vector (pyamg's default draws
+            # from numpy's global generator: the hierarchy, and so the bits of every
+            # solve, would differ between runs and a resumed run would not be bitwise)
+            ml = pyamg.smoothed_aggregation_solver(self.aux_matrix(), symmetry="symmetric",
+                                                   smooth=("jacobi", {"weighting": "local"}))
+            self._vcycle = VCycle(ml) if len(ml.levels) > 1 else _SingleLevel(ml)
+            self._vcycle_age, self._vcycle_stale = 0, False
+            self.amg_setups += 1
+            fresh = True
+        else:
+            fresh = False
+        self._vcycle_age += 1
+        return self._vcycle, fresh
 
     def _solve_scipy(self, b, x0, project):
         import scipy.sparse.linalg as spla

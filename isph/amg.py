@@ -1,0 +1,158 @@
+"""The AMG V-cycle of the PPE preconditioner, compiled.
+
+pyamg builds the smoothed-aggregation hierarchy of the auxiliary matrix (setup:
+``pyamg.smoothed_aggregation_solver``, see :mod:`isph.pressure`); this module applies it.
+``ml.aspreconditioner()`` runs each V-cycle as Python calls per level and per smoothing
+sweep (about 25 calls a cycle for five levels) and computes two residual norms of the
+fine level that a preconditioner does not need (it is ``ml.solve(b, maxiter=1)``); on
+the capillary rise at the paper's Δx (15,440 fluid particles, 2D) that is 3.3–4.9 ms a
+cycle, more than the mat-vec with the full PPE matrix it preconditions (1.9–3.8 ms).
+:class:`VCycle` copies the hierarchy's CSR arrays once and runs the same cycle in one
+compiled call:
+
+    for each level l < L−1:  x_l = 0; symmetric Gauss–Seidel on A_l x_l = b_l
+                             (a forward then a backward sweep); b_{l+1} = R_l (b_l − A_l x_l)
+    coarsest level:          x_{L−1} = pinv(A_{L−1}) b_{L−1}
+    for each level l < L−1, coarse to fine:  x_l += P_l x_{l+1}; symmetric Gauss–Seidel
+
+which is pyamg's V-cycle with its default smoothers (``block_gauss_seidel``, sweep
+``symmetric``, one iteration, 1×1 blocks) and its ``pinv`` coarse solver, operation for
+operation: tests/test_amg.py checks it against ``ml.aspreconditioner()`` to rounding.
+A symmetric smoother before and after makes the cycle a symmetric positive-definite
+operator, as CG needs.  The sweeps are sequential (Gauss–Seidel), so the cycle runs on
+one thread; it is cheap beside the parallel mat-vec with the full matrix.
+"""
+import numpy as np
+
+from ._numba import njit
+
+
+def _csr_parts(M):
+    M = M.tocsr()
+    return (np.asarray(M.indptr, np.int64), np.asarray(M.indices, np.int64),
+            np.asarray(M.data, np.float64))
+
+
+class VCycle:
+    """One V-cycle of a pyamg multilevel hierarchy as a compiled preconditioner.
+
+    ``ml``: a ``pyamg.MultilevelSolver`` with at least two levels, built with pyamg's
+    default smoothers (symmetric Gauss–Seidel) — the only cycle this class runs."""
+
+    def __init__(self, ml):
+        levels = ml.levels
+        if len(levels) < 2:
+            raise ValueError("VCycle needs a hierarchy of at least two levels")
+        nlev = len(levels)
+        sizes = np.array([lv.A.shape[0] for lv in levels], np.int64)
+        self.n = int(sizes[0])
+        # per level l: vector offset; A_l, and for l < L−1 also P_l and R_l, concatenated
+        self.voff = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+
+        def pack(mats):
+            ptr_off, nz_off, ptrs, inds, vals = [0], [0], [], [], []
+            for M in mats:
+                p, i, v = _csr_parts(M)
+                ptrs.append(p)
+                inds.append(i)
+                vals.append(v)
+                ptr_off.append(ptr_off[-1] + len(p))
+                nz_off.append(nz_off[-1] + len(v))
+            return (np.array(ptr_off, np.int64), np.array(nz_off, np.int64),
+                    np.concatenate(ptrs), np.concatenate(inds), np.concatenate(vals))
+
+        self.A = pack([lv.A for lv in levels])
+        self.P = pack([lv.P for lv in levels[:-1]])
+        self.R = pack([lv.R for lv in levels[:-1]])
+        self.cinv = np.ascontiguousarray(np.linalg.pinv(levels[-1].A.toarray()), np.float64)
+        self.nlev = nlev
+        total = int(self.voff[-1])
+        self._x = np.empty(total)
+        self._b = np.empty(total)
+        self._res = np.empty(total)
+
+    def __call__(self, r, out=None):
+        """z = M r (one V-cycle from a zero start)."""
+        r = np.ascontiguousarray(r, np.float64)
+        if r.shape != (self.n,):
+            raise ValueError(f"V-cycle of a {self.n}-row hierarchy applied to shape {r.shape}")
+        if out is None:
+            out = np.empty(self.n)
+        _vcycle(self.nlev, self.voff, *self.A, *self.P, *self.R, self.cinv,
+                self._x, self._b, self._res, r, out)
+        return out
+
+
+@njit
+def _gs_sweep(indptr, indices, data, po, zo, vo, x, b, n, forward):
+    """One Gauss–Seidel sweep over the rows of a level (pyamg's amg_core.gauss_seidel:
+    x_i = (b_i − Σ_{j≠i} a_ij x_j) / a_ii, rows with a zero diagonal left alone)."""
+    for k in range(n):
+        i = k if forward else n - 1 - k
+        s = 0.0
+        d = 0.0
+        for jj in range(indptr[po + i], indptr[po + i + 1]):
+            j = indices[zo + jj]
+            if j == i:
+                d += data[zo + jj]
+            else:
+                s += data[zo + jj] * x[vo + j]
+        if d != 0.0:
+            x[vo + i] = (b[vo + i] - s) / d
+
+
+@njit
+def _vcycle(nlev, voff,
+            a_po, a_zo, a_ptr, a_ind, a_val,
+            p_po, p_zo, p_ptr, p_ind, p_val,
+            r_po, r_zo, r_ptr, r_ind, r_val,
+            cinv, x, b, res, rin, out):
+    n0 = voff[1] - voff[0]
+    for i in range(n0):
+        b[i] = rin[i]
+    # down: presmooth, restrict the residual
+    for lv in range(nlev - 1):
+        vo = voff[lv]
+        n = voff[lv + 1] - vo
+        po, zo = a_po[lv], a_zo[lv]
+        for i in range(n):
+            x[vo + i] = 0.0
+        _gs_sweep(a_ptr, a_ind, a_val, po, zo, vo, x, b, n, True)
+        _gs_sweep(a_ptr, a_ind, a_val, po, zo, vo, x, b, n, False)
+        for i in range(n):
+            s = 0.0
+            for jj in range(a_ptr[po + i], a_ptr[po + i + 1]):
+                s += a_val[zo + jj] * x[vo + a_ind[zo + jj]]
+            res[vo + i] = b[vo + i] - s
+        vc = voff[lv + 1]
+        nc = voff[lv + 2] - vc
+        po, zo = r_po[lv], r_zo[lv]
+        for i in range(nc):
+            s = 0.0
+            for jj in range(r_ptr[po + i], r_ptr[po + i + 1]):
+                s += r_val[zo + jj] * res[vo + r_ind[zo + jj]]
+            b[vc + i] = s
+    # coarsest: the pseudo-inverse
+    vc = voff[nlev - 1]
+    nc = voff[nlev] - vc
+    for i in range(nc):
+        s = 0.0
+        for j in range(nc):
+            s += cinv[i, j] * b[vc + j]
+        x[vc + i] = s
+    # up: prolongate the correction, postsmooth
+    for lv in range(nlev - 2, -1, -1):
+        vo = voff[lv]
+        n = voff[lv + 1] - vo
+        vc = voff[lv + 1]
+        po, zo = p_po[lv], p_zo[lv]
+        for i in range(n):
+            s = 0.0
+            for jj in range(p_ptr[po + i], p_ptr[po + i + 1]):
+                s += p_val[zo + jj] * x[vc + p_ind[zo + jj]]
+            x[vo + i] += s
+        po, zo = a_po[lv], a_zo[lv]
+        _gs_sweep(a_ptr, a_ind, a_val, po, zo, vo, x, b, n, True)
+        _gs_sweep(a_ptr, a_ind, a_val, po, zo, vo, x, b, n, False)
+    for i in range(n0):
+        out[i] = x[i]
