@@ -508,8 +508,8 @@ AUTO_SWITCH_ITERATIONS = {2: 80, 3: 50}
 # needs more than AMG_REBUILD_GROWTH × the iterations of its first solve, + 2).
 # Measured (2 threads; solve ms a step, mean iterations, 40 / 20 steps): capillary rise
 # at the paper's Δx, 15,440 fluid: 1 → 136 (20.9), 5 → 108 (21.2), 10 → 116 (21.9),
-# 20 → 123 (22.9), 40 → 141 (25.7); 2D drop (scene file, Δx 0.0056, N = 102,048): 1 → 1061 (20.1), 5 → 827 (20.0),
-# 10 → 829 (20.4), 20 → 889 (20.4)
+# 20 → 123 (22.9), 40 → 141 (25.7); 2D drop (scene file, Δx 0.0056, N = 80,168):
+# 1 → 1061 (20.1), 5 → 827 (20.0), 10 → 829 (20.4), 20 → 889 (20.4)
 AMG_REUSE_SOLVES = 5
 AMG_REBUILD_GROWTH = 1.25
 
