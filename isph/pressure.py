@@ -755,6 +755,7 @@ class PPE:
             M, fresh = self._amg_preconditioner()
             it2, res = self._aux_cg(A, M, b, x, bnorm, self.maxiter)
             it += it2
+            self._vcycle_it0 = it2
         elif fresh:
             self._vcycle_it0 = it
         elif it > AMG_REBUILD_GROWTH * self._vcycle_it0 + 2:

@@ -7,6 +7,7 @@ from . import capillary as _capillary
 from . import bridge as _bridge
 from . import core as _core
 from . import crown as _crown
+from . import packing as _packing
 
 METRICS = {
     "bridge": _bridge.measure_bridge,
@@ -18,6 +19,7 @@ METRICS = {
     "crown": _crown.measure_crown,
     "ellipse": _core.measure_ellipse,
     "hydrostatic": _core.measure_hydrostatic,
+    "packing": _packing.measure_packing,
     "rest": _core.measure_rest,
     "status": _core.measure_status,
 }

@@ -2,7 +2,7 @@
 # ceiling, scaling in N, memory per particle, 1 -> 2 thread speed-up, the speed-up over
 # the engine before the kernel rewrite, and (optional) a side-by-side with PySPH.
 # Self-contained: its config defaults, rules and scripts are here and in isph/bench.py,
-# benchmarks/baseline_compare.py, benchmarks/pysph_compare.py.
+# benchmarks/baseline_compare.py, benchmarks/amg_vcycle.py, benchmarks/pysph_compare.py.
 #
 #   snakemake --cores 2 bench          core cases + scaling (2D to 1e6, 3D to 1e5) +
 #                                      threads + baseline: about an hour on 2 cores
@@ -12,6 +12,7 @@
 # Outputs:
 #   results/bench/{core,scaling,scaling_fit,threads}.csv, results/bench/bench.png
 #   results/bench/baseline.csv          old vs new engine, interleaved in one process
+#   results/bench/amg_vcycle.csv        AMG preconditioner: compiled cycle, kept hierarchy
 #   results/bench/pysph.csv, pysph.png  semi-axis error vs wall time, particle-steps/s
 #   (bench_quick: the same under results/bench/quick/)
 #
@@ -48,6 +49,7 @@ rule bench:
     input:
         expand("results/bench/{f}", f=BENCH_FILES),
         "results/bench/baseline.csv",
+        "results/bench/amg_vcycle.csv",
 
 
 rule bench_quick:
@@ -117,6 +119,27 @@ rule bench_baseline:
     shell:
         "{params.py} {params.repo}/benchmarks/baseline_compare.py --rev {params.rev} --steps {params.steps} "
         "--threads {threads} --out {output} > {log} 2>&1"
+
+
+rule bench_amg:
+    """The compiled AMG V-cycle and the kept hierarchy against pyamg's own cycle with a
+    fresh hierarchy every solve (benchmarks/amg_vcycle.py; ~3 min on 2 cores)."""
+    output:
+        "results/bench/amg_vcycle.csv",
+    log:
+        "results/logs/bench/amg_vcycle.log",
+    params:
+        py=BENCH_PY,
+        repo=BENCH_REPO,
+    threads: BENCH["threads"]
+    resources:
+        mem_mb=4000,
+        runtime=30,
+    conda:
+        "../envs/isph.yaml"
+    shell:
+        "{params.py} {params.repo}/benchmarks/amg_vcycle.py --threads {threads} "
+        "--out {output} > {log} 2>&1"
 
 
 rule bench_pysph:
