@@ -41,22 +41,7 @@ CASES = {
 }
 
 
-class _PyamgCycle:
-    """The old preconditioner: pyamg's own V-cycle (Python per level)."""
-
-    def __init__(self, ml):
-        self.n = ml.levels[0].A.shape[0]
-        self._M = ml.aspreconditioner(cycle="V")
-
-    def __call__(self, r, out=None):
-        z = self._M @ r
-        if out is None:
-            return z
-        out[:] = z
-        return out
-
-
-VARIANTS = {"pyamg": (_PyamgCycle, 1), "vcycle": (pressure.VCycle, 1),
+VARIANTS = {"pyamg": (pressure._PyamgCycle, 1), "vcycle": (pressure.VCycle, 1),
             "vcycle_keep": (pressure.VCycle, pressure.AMG_REUSE_SOLVES)}
 
 

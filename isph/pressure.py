@@ -514,9 +514,10 @@ AMG_REUSE_SOLVES = 5
 AMG_REBUILD_GROWTH = 1.25
 
 
-class _SingleLevel:
-    """A one-level pyamg "hierarchy" (a matrix below pyamg's coarse size): its direct
-    coarse solve as the preconditioner."""
+class _PyamgCycle:
+    """pyamg's own cycle (``ml.aspreconditioner()``) behind VCycle's call signature: for
+    a one-level "hierarchy" (a matrix below pyamg's coarse size, whose cycle is its
+    direct coarse solve); benchmarks/amg_vcycle.py times it as the old preconditioner."""
 
     def __init__(self, ml):
         self.n = ml.levels[0].A.shape[0]
@@ -817,7 +818,7 @@ class PPE:
             # solve, would differ between runs and a resumed run would not be bitwise)
             ml = pyamg.smoothed_aggregation_solver(self.aux_matrix(), symmetry="symmetric",
                                                    smooth=("jacobi", {"weighting": "local"}))
-            self._vcycle = VCycle(ml) if len(ml.levels) > 1 else _SingleLevel(ml)
+            self._vcycle = VCycle(ml) if len(ml.levels) > 1 else _PyamgCycle(ml)
             self._vcycle_age, self._vcycle_stale = 0, False
             self.amg_setups += 1
             fresh = True

@@ -129,3 +129,14 @@ def test_growing_iterations_trigger_a_rebuild():
     assert ppe.amg_setups == 1 and ppe._vcycle_stale
     ppe.solve(np.zeros(ppe.nf))
     assert ppe.amg_setups == 2 and not ppe._vcycle_stale
+
+
+def test_a_one_level_hierarchy_uses_pyamgs_direct_solve():
+    """A matrix below pyamg's coarse size gives a one-level "hierarchy": no V-cycle to
+    compile, pyamg's direct coarse solve preconditions (CG then converges at once)."""
+    _, ppe = _disc_ppe(dx=0.7)
+    assert ppe.nf <= 10
+    p = ppe.solve(np.zeros(ppe.nf))
+    assert isinstance(ppe._vcycle, pressure._PyamgCycle) and ppe.last_iterations <= 2
+    A = ppe.matrix()
+    assert np.linalg.norm(ppe.rhs - A @ p) < 1e-10 * np.linalg.norm(ppe.rhs)
