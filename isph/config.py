@@ -117,12 +117,13 @@ CORE: dict[str, Param] = {
                                           "paper's divergence-free source (isph/pressure.py)",
                                           lo=0.0, hi=1.0),
     "numerics.preconditioner": Param("auto", "choice", "-", "PPE preconditioner: auto "
-                                     "(default: jacobi until a solve needs more than 80 (2D) / "
+                                     "(default: jacobi until a solve needs more than 60 (2D) / "
                                      "50 (3D) iterations or fails, then amg for the rest of the "
                                      "run; jacobi where pyamg is absent); jacobi; amg = with "
-                                     "solver cg, an AMG V-cycle (pyamg) of the matrix's "
-                                     "nearest-neighbour part (fewer iterations, pays above ~2e4 "
-                                     "fluid particles; see isph/pressure.py), with scipy "
+                                     "solver cg, an AMG V-cycle (pyamg hierarchy, compiled "
+                                     "cycle, kept over 5 solves) of the matrix's "
+                                     "nearest-neighbour part (fewer iterations, pays above ~1e4 "
+                                     "fluid particles in 2D; see isph/pressure.py), with scipy "
                                      "solvers AMG of the full matrix; none (scipy solvers); "
                                      "auto = jacobi with the scipy solvers",
                                      choices=("auto", "jacobi", "amg", "none")),

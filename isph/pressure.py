@@ -497,11 +497,18 @@ def _aux_entries(hptr, iarr, ibase, hcoef, nf, thr):
     return rows, cols, vals, full, kept
 
 # numerics.preconditioner auto: switch Jacobi -> AMG after a Jacobi solve needing more
-# iterations than this.  From results/bench/README.md (session 3, 2 threads): an AMG
-# iteration (mat-vec + V-cycle) costs 3.4 (2D) / 2.5 (3D) Jacobi iterations and AMG needs
-# ~20 (2D) / ~17 (3D) iterations, so it breaks even at ~68 / ~42 Jacobi iterations; the
-# thresholds sit ~20 % above that so that a switch pays even where the estimate is off.
-AUTO_SWITCH_ITERATIONS = {2: 80, 3: 50}
+# iterations than this; the thresholds sit ~20 % above the break-even, so that a switch
+# pays even where the estimate is off.  Session 3 (pyamg's cycle, fresh hierarchy every
+# solve): an AMG iteration cost 3.4 (2D) / 2.5 (3D) Jacobi iterations and AMG needs ~20
+# (2D) / ~17 (3D), break-even ~68 / ~42.  Session 10 (compiled cycle, kept hierarchy;
+# results/bench/README.md, `python -m isph.bench --child drop2d N plain --steps 8
+# --threads 2 --preconditioner jacobi|amg`): 2D drop N = 9,988 / 19,984 / 40,004: Jacobi
+# 52.5 / 73.1 / 102.6 iterations, 0.088 / 0.288 / 0.832 s a solve; AMG 19.6 / 19.6 / 19.8
+# iterations, 0.089 / 0.183 / 0.370 s — an AMG iteration is 2.7 / 2.4 / 2.3 Jacobi ones,
+# break-even 53 / 46 / 45 Jacobi iterations; hence 60 in 2D.  3D N = 49,976: Jacobi 26
+# iterations 1.12 s, AMG 17.8 iterations 1.33 s (an AMG iteration 1.7 Jacobi ones, break-
+# even ~31); one size only, so 3D keeps 50.
+AUTO_SWITCH_ITERATIONS = {2: 60, 3: 50}
 
 
 # the AMG hierarchy serves this many solves before it is rebuilt (sooner when a solve

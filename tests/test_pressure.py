@@ -133,8 +133,10 @@ def test_auto_switches_to_amg_after_a_slow_jacobi_solve(monkeypatch):
     x, ppe = _disc(2, 1.0, 0.02, 3.0, preconditioner="auto")
     ppe.tol = 1e-10
     ppe.rhs[:] = -1.0 + 0.5 * x[:, 0]
+    monkeypatch.setitem(pressure.AUTO_SWITCH_ITERATIONS, 2, 10_000)  # first: Jacobi's count
     p_j = ppe.solve(np.zeros(len(x)))
     it_j = ppe.last_iterations
+    assert not ppe.use_amg
     monkeypatch.setitem(pressure.AUTO_SWITCH_ITERATIONS, 2, it_j)
     assert np.array_equal(ppe.solve(np.zeros(len(x))), p_j)
     assert ppe.last_preconditioner == "jacobi" and not ppe.use_amg  # not more: stays
