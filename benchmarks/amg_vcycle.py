@@ -16,10 +16,9 @@ import argparse
 import os
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
-
-from pathlib import Path
 
 from isph import config, pressure
 from isph.bench import CASES as BENCH_CASES, _dx_for, write_rows
