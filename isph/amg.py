@@ -5,10 +5,10 @@ pyamg builds the smoothed-aggregation hierarchy of the auxiliary matrix (setup:
 ``ml.aspreconditioner()`` runs each V-cycle as Python calls per level and per smoothing
 sweep (about 25 calls a cycle for five levels) and computes two residual norms of the
 fine level that a preconditioner does not need (it is ``ml.solve(b, maxiter=1)``); on
-the capillary rise at the paper's Δx (15,440 fluid particles, 2D) that is 3.3–4.9 ms a
-cycle, more than the mat-vec with the full PPE matrix it preconditions (1.9–3.8 ms).
-:class:`VCycle` copies the hierarchy's CSR arrays once and runs the same cycle in one
-compiled call:
+the capillary rise at the paper's Δx (15,440 fluid particles, 2D) that is 2.4–3.5 ms a
+cycle, more than the mat-vec with the full PPE matrix it preconditions (1.9–3.8 ms; five
+timings each, 2 threads).  :class:`VCycle` copies the hierarchy's CSR arrays once and
+runs the same cycle in one compiled call (1.4 ms there):
 
     for each level l < L−1:  x_l = 0; symmetric Gauss–Seidel on A_l x_l = b_l
                              (a forward then a backward sweep); b_{l+1} = R_l (b_l − A_l x_l)

@@ -92,7 +92,7 @@ hierarchy is kept for ``AMG_REUSE_SOLVES`` solves — a kept hierarchy is the ex
 V-cycle of a slightly older SPD matrix, so CG on the current matrix stays exact and only
 its iteration count can grow (rebuilt sooner when it grows by ``AMG_REBUILD_GROWTH``;
 a solve it cannot finish is continued with a fresh one; dropped after every output
-frame so that resumed runs stay bitwise).  Both together: 1.8–1.9× faster solves
+frame so that resumed runs stay bitwise).  Both together: 1.5–1.8× faster solves
 (benchmarks/amg_vcycle.py).  Below ~2·10⁴ fluid particles Jacobi's cheaper
 iterations win (results/bench/README.md), hence the default ``auto``: Jacobi until a
 solve needs more than ``AUTO_SWITCH_ITERATIONS`` (or fails), then AMG.
