@@ -598,6 +598,7 @@ class PPE:
         self._vcycle_it0 = 0
         self._vcycle_stale = False
         self.amg_setups = 0
+        self.aux_loose_rows = 0  # rows of the last auxiliary matrix given the floor
         self.deficiency = None
         self.flagged = None
         self._hptr = np.zeros(1, dtype=np.int64)
@@ -738,8 +739,27 @@ class PPE:
         # and an indefinite V-cycle (CG breakdown in the capillary rise at Δx 0.0625 mm).
         # Rows with at least half the mean near share are unchanged (bitwise).
         dvals = (self.diag + full) + np.maximum(-(c * kept), -0.5 * full)
-        U = sp.coo_matrix((c * vals, (rows, cols)), shape=(nf, nf))
-        return (U + U.T + sp.diags(dvals)).tocsr()
+        U = sp.coo_matrix((c * vals, (rows, cols)), shape=(nf, nf)).tocsr()
+        off = U + U.T
+        # A group of particles coupled only among themselves within AUX_RADIUS and with
+        # no free-surface or wall part in any row — a merged particle pair inside a void,
+        # whose overfull kernels have no p_o coupling (kappa_clip) — is a component of P
+        # with zero row sums: P singular, the V-cycle semi-definite, CG stalls (capillary
+        # rise, paper Δx, w 0.5 mm, α = 0, step 866: residual 3e-3 after 5000 iterations
+        # while Jacobi converged in 118).  Such a component's rows get the floor
+        # 0.5 |full coupling| on their diagonal, which the rest of P already has where
+        # it is larger (rows with an anchor in their component are unchanged, bitwise).
+        from scipy.sparse.csgraph import connected_components
+        ncomp, label = connected_components(off, directed=False)
+        rowsum = dvals + c * kept
+        anchored = np.zeros(ncomp, dtype=bool)
+        anchored[label[rowsum > 1e-3 * dvals]] = True
+        loose = ~anchored[label]
+        if np.any(loose):
+            dvals = dvals.copy()
+            dvals[loose] += -0.5 * full[loose]
+        self.aux_loose_rows = int(loose.sum())
+        return (off + sp.diags(dvals)).tocsr()
 
     def _solve_aux_amg(self, b, x):
         """CG on A, preconditioned by an AMG V-cycle of :meth:`aux_matrix`'s hierarchy

@@ -243,3 +243,41 @@ def test_density_relaxation_pushes_out_only_an_overfull_kernel():
     assert ppe.fill_max == pytest.approx(phi.max())
     with pytest.raises(ValueError, match="density_relaxation"):
         PPE(dim, dx, h, 1.0, 0.01 * h, density_relaxation=-0.1)
+
+
+def test_aux_matrix_anchors_a_pair_coupled_only_to_itself(monkeypatch):
+    """A merged particle pair whose two rows keep only each other within AUX_RADIUS and
+    have no free-surface part (overfull kernels: no p_o coupling) made the auxiliary
+    matrix singular — a zero-row-sum 2×2 block — and the AMG-CG solve stalled (capillary
+    rise at the paper's Δx: residual 3e-3 after 5000 iterations, Jacobi 118).  Here an
+    interior particle is moved to 0.2 Δx from its neighbour and AUX_RADIUS set to 0.5 Δx,
+    so that this pair is P's only kept coupling: P must be positive definite and AMG must
+    converge to the Jacobi solution."""
+    from isph import pressure
+    from isph.neighbors import Box, build_neighbors
+    from isph.scenes.base import centred_lattice
+    dx, h = 0.05, 0.15
+    x = centred_lattice(1.0, dx, 2)
+    x = x[(x ** 2).sum(1) < 1.0]
+    i = int(np.argmin((x ** 2).sum(1)))
+    j = int(np.argmin(((x - x[i] - [dx, 0.0]) ** 2).sum(1)))
+    x[j] = x[i] + [0.2 * dx, 0.0]
+    n = len(x)
+    box = Box([-2.0] * 2, [2.0] * 2, [False] * 2, 2)
+    ip, ind = build_neighbors(x, np.ones(n, bool), box, 2 * h)
+    ppe = PPE(2, dx, h, 1.0, 0.01 * h, tol=1e-10, preconditioner="amg")
+    ppe.assemble(x, np.zeros_like(x), np.zeros(n, np.int8), n, ip, ind, box.lengths,
+                 np.zeros_like(x), 1.0)
+    ppe.rhs[:] = -1.0 + 0.5 * x[:, 0]
+    D = np.asarray(ppe.matrix().sum(1)).ravel()  # each row's free-surface (p_o) part
+    assert abs(D[i]) < 1e-9 * ppe.diag[i] and abs(D[j]) < 1e-9 * ppe.diag[j]  # no p_o part
+    monkeypatch.setattr(pressure, "AUX_RADIUS", 0.5)
+    P = ppe.aux_matrix()
+    assert ppe.aux_loose_rows == 2
+    assert np.linalg.eigvalsh(P.toarray()).min() > 1e-6 * P.diagonal().max()
+    p = ppe.solve(np.zeros(n))
+    A = ppe.matrix()
+    assert np.linalg.norm(ppe.rhs - A @ p) < 1e-10 * np.linalg.norm(ppe.rhs)
+    ppe.preconditioner = "jacobi"
+    p_j = ppe.solve(np.zeros(n))
+    assert np.abs(p - p_j).max() < 1e-7 * np.abs(p_j).max()
