@@ -102,6 +102,16 @@ def _gs_sweep(indptr, indices, data, po, zo, vo, x, b, n, forward):
 
 
 @njit
+def _row_dot(indptr, indices, data, po, zo, i, x, xo):
+    """Row i of a packed CSR matrix (pointer / entry offsets po, zo) times the vector
+    x[xo:], summed in the row's storage order (as scipy's CSR product)."""
+    s = 0.0
+    for jj in range(indptr[po + i], indptr[po + i + 1]):
+        s += data[zo + jj] * x[xo + indices[zo + jj]]
+    return s
+
+
+@njit
 def _vcycle(nlev, voff,
             a_po, a_zo, a_ptr, a_ind, a_val,
             p_po, p_zo, p_ptr, p_ind, p_val,
@@ -120,18 +130,12 @@ def _vcycle(nlev, voff,
         _gs_sweep(a_ptr, a_ind, a_val, po, zo, vo, x, b, n, True)
         _gs_sweep(a_ptr, a_ind, a_val, po, zo, vo, x, b, n, False)
         for i in range(n):
-            s = 0.0
-            for jj in range(a_ptr[po + i], a_ptr[po + i + 1]):
-                s += a_val[zo + jj] * x[vo + a_ind[zo + jj]]
-            res[vo + i] = b[vo + i] - s
+            res[vo + i] = b[vo + i] - _row_dot(a_ptr, a_ind, a_val, po, zo, i, x, vo)
         vc = voff[lv + 1]
         nc = voff[lv + 2] - vc
         po, zo = r_po[lv], r_zo[lv]
         for i in range(nc):
-            s = 0.0
-            for jj in range(r_ptr[po + i], r_ptr[po + i + 1]):
-                s += r_val[zo + jj] * res[vo + r_ind[zo + jj]]
-            b[vc + i] = s
+            b[vc + i] = _row_dot(r_ptr, r_ind, r_val, po, zo, i, res, vo)
     # coarsest: the pseudo-inverse
     vc = voff[nlev - 1]
     nc = voff[nlev] - vc
@@ -147,10 +151,7 @@ def _vcycle(nlev, voff,
         vc = voff[lv + 1]
         po, zo = p_po[lv], p_zo[lv]
         for i in range(n):
-            s = 0.0
-            for jj in range(p_ptr[po + i], p_ptr[po + i + 1]):
-                s += p_val[zo + jj] * x[vc + p_ind[zo + jj]]
-            x[vo + i] += s
+            x[vo + i] += _row_dot(p_ptr, p_ind, p_val, po, zo, i, x, vc)
         po, zo = a_po[lv], a_zo[lv]
         _gs_sweep(a_ptr, a_ind, a_val, po, zo, vo, x, b, n, True)
         _gs_sweep(a_ptr, a_ind, a_val, po, zo, vo, x, b, n, False)

@@ -596,7 +596,6 @@ class PPE:
         self._vcycle = None
         self._vcycle_age = 0
         self._vcycle_it0 = 0
-        self._vcycle_stale = False
         self.amg_setups = 0
         self.aux_loose_rows = 0  # rows of the last auxiliary matrix given the floor
         self.deficiency = None
@@ -755,9 +754,7 @@ class PPE:
         anchored = np.zeros(ncomp, dtype=bool)
         anchored[label[rowsum > 1e-3 * dvals]] = True
         loose = ~anchored[label]
-        if np.any(loose):
-            dvals = dvals.copy()
-            dvals[loose] += -0.5 * full[loose]
+        dvals[loose] -= 0.5 * full[loose]
         self.aux_loose_rows = int(loose.sum())
         return (off + sp.diags(dvals)).tocsr()
 
@@ -787,7 +784,7 @@ class PPE:
         elif fresh:
             self._vcycle_it0 = it
         elif it > AMG_REBUILD_GROWTH * self._vcycle_it0 + 2:
-            self._vcycle_stale = True  # rebuilt before the next solve
+            self._vcycle = None  # rebuilt before the next solve
         return x, it, res
 
     def _aux_cg(self, A, M, b, x, bnorm, maxiter):
@@ -831,13 +828,13 @@ class PPE:
 
     def _amg_preconditioner(self):
         """The V-cycle of the auxiliary matrix's hierarchy: the kept one, or a fresh one
-        when there is none, the particle count changed, it has served
-        ``AMG_REUSE_SOLVES`` solves, or the last solve needed more than
-        ``AMG_REBUILD_GROWTH`` times the iterations of its first.  A kept hierarchy is
+        when there is none (none kept yet, or dropped: after a frame, or because its last
+        solve needed more than ``AMG_REBUILD_GROWTH`` times the iterations of its first),
+        the particle count changed, or it has served ``AMG_REUSE_SOLVES`` solves.  A kept hierarchy is
         the exact V-cycle of a slightly older (still symmetric positive-definite) matrix,
         so CG stays exact and only its iteration count can grow."""
         import pyamg
-        if (self._vcycle is None or self._vcycle.n != self.nf or self._vcycle_stale
+        if (self._vcycle is None or self._vcycle.n != self.nf
                 or self._vcycle_age >= AMG_REUSE_SOLVES):
             # weighting "local": the prolongation smoother's ω from row sums, not from a
             # spectral-radius estimate started at a random vector (pyamg's default draws
@@ -846,7 +843,7 @@ class PPE:
             ml = pyamg.smoothed_aggregation_solver(self.aux_matrix(), symmetry="symmetric",
                                                    smooth=("jacobi", {"weighting": "local"}))
             self._vcycle = VCycle(ml) if len(ml.levels) > 1 else _PyamgCycle(ml)
-            self._vcycle_age, self._vcycle_stale = 0, False
+            self._vcycle_age = 0
             self.amg_setups += 1
             fresh = True
         else:

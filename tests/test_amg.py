@@ -6,25 +6,17 @@ pyamg = pytest.importorskip("pyamg")
 
 from isph import pressure  # noqa: E402
 from isph.amg import VCycle  # noqa: E402
-from isph.neighbors import Box, build_neighbors  # noqa: E402
-from isph.pressure import PPE  # noqa: E402
-from isph.scenes.base import centred_lattice  # noqa: E402
+from test_pressure import _disc  # noqa: E402  (tests/ is on sys.path under pytest)
 
 
 def _disc_ppe(dim=2, dx=0.02, jitter=0.0, seed=0, **kw):
-    """The PPE of a disc (ball) of radius 1 on a lattice, optionally jittered by
-    ``jitter`` Δx: a free-surface matrix like a drop's."""
-    x = centred_lattice(1.0, dx, dim)
-    x = x[(x ** 2).sum(1) < 1.0]
-    if jitter:
-        x = x + jitter * dx * np.random.default_rng(seed).uniform(-1, 1, x.shape)
-    n = len(x)
-    h = 3.0 * dx
-    box = Box([-2.0] * dim, [2.0] * dim, [False] * dim, dim)
-    ip, ind = build_neighbors(x, np.ones(n, bool), box, 2 * h)
-    ppe = PPE(dim, dx, h, 1.0, 0.01 * h, tol=1e-10, preconditioner="amg", **kw)
-    ppe.assemble(x, np.zeros_like(x), np.zeros(n, np.int8), n, ip, ind, box.lengths,
-                 np.zeros_like(x), 1.0)
+    """The AMG PPE of a disc (ball) of radius 1 (tests/test_pressure.py's ``_disc``,
+    h/Δx 3), optionally jittered by ``jitter`` Δx, with a right-hand side set."""
+    def move(x):
+        x += jitter * dx * np.random.default_rng(seed).uniform(-1, 1, x.shape)
+    x, ppe = _disc(dim, 1.0, dx, 3.0, move=move if jitter else None,
+                   preconditioner="amg", **kw)
+    ppe.tol = 1e-10
     ppe.rhs[:] = -1.0 + 0.5 * x[:, 0]
     return x, ppe
 
@@ -125,10 +117,10 @@ def test_growing_iterations_trigger_a_rebuild():
     _, ppe = _disc_ppe()
     ppe.solve(np.zeros(ppe.nf))
     ppe._vcycle_it0 = 1                       # as if its first solve had needed 1
-    ppe.solve(np.zeros(ppe.nf) + 1.0)         # needs more than 1.25 · 1 + 2: flagged
-    assert ppe.amg_setups == 1 and ppe._vcycle_stale
+    ppe.solve(np.zeros(ppe.nf) + 1.0)         # needs more than 1.25 · 1 + 2: dropped
+    assert ppe.amg_setups == 1 and ppe._vcycle is None
     ppe.solve(np.zeros(ppe.nf))
-    assert ppe.amg_setups == 2 and not ppe._vcycle_stale
+    assert ppe.amg_setups == 2 and ppe._vcycle is not None
 
 
 def test_a_one_level_hierarchy_uses_pyamgs_direct_solve():

@@ -8,9 +8,13 @@ from isph.pressure import PPE, PressureSolveError, kappa, lattice_offsets
 from isph.scenes.base import centred_lattice
 
 
-def _disc(dim, R, dx, hr, **kw):
+def _disc(dim, R, dx, hr, move=None, **kw):
+    """The PPE of a disc (ball) of radius R on a lattice; ``move(x)`` may displace its
+    particles (in place) before the neighbour search."""
     x = centred_lattice(R, dx, dim)
     x = x[(x ** 2).sum(1) < R * R]
+    if move is not None:
+        move(x)
     n = len(x)
     h = hr * dx
     box = Box([-2 * R] * dim, [2 * R] * dim, [False] * dim, dim)
@@ -254,20 +258,18 @@ def test_aux_matrix_anchors_a_pair_coupled_only_to_itself(monkeypatch):
     so that this pair is P's only kept coupling: P must be positive definite and AMG must
     converge to the Jacobi solution."""
     from isph import pressure
-    from isph.neighbors import Box, build_neighbors
-    from isph.scenes.base import centred_lattice
-    dx, h = 0.05, 0.15
-    x = centred_lattice(1.0, dx, 2)
-    x = x[(x ** 2).sum(1) < 1.0]
-    i = int(np.argmin((x ** 2).sum(1)))
-    j = int(np.argmin(((x - x[i] - [dx, 0.0]) ** 2).sum(1)))
-    x[j] = x[i] + [0.2 * dx, 0.0]
+    dx = 0.05
+    pair = []
+
+    def move(x):
+        i = int(np.argmin((x ** 2).sum(1)))
+        j = int(np.argmin(((x - x[i] - [dx, 0.0]) ** 2).sum(1)))
+        x[j] = x[i] + [0.2 * dx, 0.0]
+        pair.extend((i, j))
+    x, ppe = _disc(2, 1.0, dx, 3.0, move=move, preconditioner="amg")
+    i, j = pair
     n = len(x)
-    box = Box([-2.0] * 2, [2.0] * 2, [False] * 2, 2)
-    ip, ind = build_neighbors(x, np.ones(n, bool), box, 2 * h)
-    ppe = PPE(2, dx, h, 1.0, 0.01 * h, tol=1e-10, preconditioner="amg")
-    ppe.assemble(x, np.zeros_like(x), np.zeros(n, np.int8), n, ip, ind, box.lengths,
-                 np.zeros_like(x), 1.0)
+    ppe.tol = 1e-10
     ppe.rhs[:] = -1.0 + 0.5 * x[:, 0]
     D = np.asarray(ppe.matrix().sum(1)).ravel()  # each row's free-surface (p_o) part
     assert abs(D[i]) < 1e-9 * ppe.diag[i] and abs(D[j]) < 1e-9 * ppe.diag[j]  # no p_o part
