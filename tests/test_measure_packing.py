@@ -15,13 +15,13 @@ def test_lattice_has_no_close_pair_and_one_injected_pair_is_found():
     dx = 0.1
     x = _lattice(10, dx)
     kind = np.full(len(x), FLUID, np.int8)
-    s = packing_stats(x, kind, dx, [0, 0], [0, 0])
+    s = packing_stats(x, kind, dx, [0, 0])
     assert s["n_close"] == 0 and s["min_nn"] == pytest.approx(1.0) and s["median_nn"] == pytest.approx(1.0)
     x[0] = x[1] + [0.0, 0.2 * dx]            # a pair 0.2 Δx apart (x[0] leaves its site)
-    s = packing_stats(x, kind, dx, [0, 0], [0, 0])
+    s = packing_stats(x, kind, dx, [0, 0])
     assert s["n_close"] == 2 and s["min_nn"] == pytest.approx(0.2)
     kind[1] = 1                               # its partner a wall particle: counted as such
-    s = packing_stats(x, kind, dx, [0, 0], [0, 0])
+    s = packing_stats(x, kind, dx, [0, 0])
     assert s["n_close"] == 1 and s["n_close_wall"] == 1 and s["n_fluid"] == len(x) - 1
 
 
@@ -31,17 +31,17 @@ def test_close_pair_across_a_periodic_edge():
     dx = 0.1
     x = np.array([[0.01, 0.5], [0.99, 0.5], [0.5, 0.02], [0.5, 0.98]])
     kind = np.zeros(4, np.int8)
-    d, j = nearest_neighbours(x, [0.0, 0.0], [1.0, 0.0])
+    d, j = nearest_neighbours(x, [1.0, 0.0])
     assert d[0] == pytest.approx(0.02) and j[0] == 1
     assert d[2] > 0.4                        # the y pair is 0.96 apart, no wrap in y
-    assert packing_stats(x, kind, dx, [0, 0], [0, 0])["n_close"] == 0
-    assert packing_stats(x, kind, dx, [0, 0], [1.0, 0])["n_close"] == 2
+    assert packing_stats(x, kind, dx, [0, 0])["n_close"] == 0
+    assert packing_stats(x, kind, dx, [1.0, 0])["n_close"] == 2
 
 
 def test_bad_spacing_raises():
     with pytest.raises(ValueError, match="dx"):
         packing_stats(np.zeros((3, 2)) + np.arange(3)[:, None], np.zeros(3, np.int8), -0.1,
-                      [0, 0], [0, 0])
+                      [0, 0])
 
 
 def test_measure_packing_of_a_calm_drop(tmp_path):

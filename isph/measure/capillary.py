@@ -578,11 +578,9 @@ def measure_laplace(path, radius_fraction=0.5):
            "sigma_implied": None if slab else dp * R / (der.dim - 1), "R": R,
            "t": _nums([fr.t for fr in frames]), "dp_series": _nums(series)}
     if slab:
-        from ..run import build
-        _, setup = build(cfg)
         fr = frames[-1]
         f = _fluid(fr)
-        st = slab_surface_tension(fr.x[f], fr.p_raw[f] - p_o, float(setup.box.lengths[0]), der,
+        st = slab_surface_tension(fr.x[f], fr.p_raw[f] - p_o, float(_periodic_box(cfg)[0]), der,
                                   cfg["numerics.pressure_gradient"])
         out.update({"sigma_pair": st["pair"], "sigma_pressure": st["pressure"],
                     "sigma_mechanical": st["pair"] + st["pressure"]})

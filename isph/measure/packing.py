@@ -17,35 +17,33 @@ from ..kinds import FLUID
 CLOSE = 0.5  # a neighbour nearer than this many Δx counts as a close pair
 
 
-def nearest_neighbours(x, lo, lengths):
+def nearest_neighbours(x, lengths):
     """(distance, index) of each particle's nearest other particle; axes with
-    ``lengths > 0`` are periodic with that length (positions wrapped from ``lo``)."""
+    ``lengths > 0`` are periodic with that length."""
     from scipy.spatial import cKDTree
     x = np.asarray(x, dtype=np.float64)
     if x.ndim != 2 or len(x) < 2:
         raise ValueError("nearest_neighbours needs an (n, dim) array with n >= 2")
     lengths = np.asarray(lengths, dtype=np.float64)[: x.shape[1]]
-    lo = np.asarray(lo, dtype=np.float64)[: x.shape[1]]
     per = lengths > 0
-    y = x - lo
     box = None
+    y = x
     if np.any(per):
-        # cKDTree's periodic box needs every axis: a non-periodic one gets a length far
-        # beyond the points' extent, so that its wrap never brings two particles closer
-        span = np.ptp(y, axis=0) + 1.0
-        big = 4.0 * (np.abs(y).max(axis=0) + span)
-        box = np.where(per, lengths, big)
-        y = np.where(per, np.mod(y, np.where(per, lengths, 1.0)), y + 0.5 * big)
-    tree = cKDTree(y, boxsize=box)
-    d, i = tree.query(y, k=2)
+        # cKDTree's periodic box covers every axis: a non-periodic one, shifted to
+        # [0, span], gets the length 3 span + 1, so that its wrap (≥ 2 span + 1) never
+        # brings two particles closer than they are
+        span = np.ptp(x, axis=0)
+        box = np.where(per, lengths, 3.0 * span + 1.0)
+        y = np.where(per, np.mod(x, np.where(per, lengths, 1.0)), x - x.min(axis=0))
+    d, i = cKDTree(y, boxsize=box).query(y, k=2)
     return d[:, 1], i[:, 1]
 
 
-def packing_stats(x, kind, dx, lo, lengths, close=CLOSE):
+def packing_stats(x, kind, dx, lengths, close=CLOSE):
     """Close-pair statistics of one frame (see the module docstring)."""
     if not (np.isfinite(dx) and dx > 0):
         raise ValueError(f"dx must be positive and finite, got {dx!r}")
-    d, j = nearest_neighbours(x, lo, lengths)
+    d, j = nearest_neighbours(x, lengths)
     fl = kind == FLUID
     dn = d[fl] / dx
     near = dn < close
@@ -59,12 +57,10 @@ def measure_packing(path):
     """Per frame: min / median nearest-neighbour distance of fluid particles [Δx], the
     number of fluid particles with a neighbour closer than CLOSE Δx (and with a wall or
     solid one); the worst frame's values."""
-    from .capillary import _load
-    from ..run import build
+    from .capillary import _load, _periodic_box
     cfg, der, frames = _load(path)
-    _, setup = build(cfg)
-    lo, lengths = setup.box.lo, setup.box.lengths
-    rows = [packing_stats(fr.x, fr.kind, der.dx, lo, lengths) for fr in frames]
+    lengths = _periodic_box(cfg)
+    rows = [packing_stats(fr.x, fr.kind, der.dx, lengths) for fr in frames]
     out = {"close_threshold_dx": CLOSE, "t": [float(fr.t) for fr in frames]}
     for k in ("min_nn", "median_nn", "n_close", "n_close_wall"):
         out[k] = [r[k] for r in rows]
