@@ -20,20 +20,19 @@ from pathlib import Path
 
 import numpy as np
 
-from isph import config, pressure
-from isph.bench import CASES as BENCH_CASES, _dx_for, write_rows
-from isph.integrator import Simulation
-from isph.run import build
+from isph import pressure
+from isph.bench import CASES as BENCH_CASES, _dx_for, simulation, write_rows
 
 ROOT = Path(__file__).resolve().parents[1]
 
 CASES = {
     # capillary rise at the paper's resolution: Δx 0.03125 mm, h/Δx 3.5, w 0.5 mm, the
     # calibrated wall, renormalised, density_relaxation 0.05 (22,132 particles, 15,440 fluid)
-    "rise_w0.5_paper": ("config/scenes/capillary_rise.yaml", {"initial.column_height": 4.6e-3,
-                                           "numerics.pressure_gradient": "renormalised",
-                                           "wall.wetting_model": "calibrated",
-                                           "numerics.density_relaxation": 0.05}, 30),
+    "rise_w0.5_paper": (str(ROOT / "config/scenes/capillary_rise.yaml"),
+                        {"initial.column_height": 4.6e-3,
+                         "numerics.pressure_gradient": "renormalised",
+                         "wall.wetting_model": "calibrated",
+                         "numerics.density_relaxation": 0.05}, 30),
     # 2D oscillating drop, h/Δx 3.75, ~10⁵ particles (AMG territory for `auto`)
     "drop2d_1e5": ("oscillating_drop", {"numerics.dx": _dx_for(BENCH_CASES["drop2d"], 100_000),
                                         "numerics.h_ratio": 3.75}, 6),
@@ -42,17 +41,6 @@ CASES = {
 
 VARIANTS = {"pyamg": (pressure._PyamgCycle, 1), "vcycle": (pressure.VCycle, 1),
             "vcycle_keep": (pressure.VCycle, pressure.AMG_REUSE_SOLVES)}
-
-
-def simulation(scene, over):
-    """A Simulation of a scene name (its defaults) or of a scene file, with overrides."""
-    over = dict(over, **{"output.progress": False})
-    if scene.endswith(".yaml"):
-        cfg = config.load(str(ROOT / scene), over)
-    else:
-        cfg = config.resolve({"scene": scene}, over)
-    der, setup = build(cfg)
-    return Simulation(cfg, der, setup)
 
 
 def run_variant(scene, over, steps, variant):

@@ -129,12 +129,17 @@ PRECONDITIONER = "auto"  # numerics.preconditioner of the benchmarked runs (--pr
 
 
 def simulation(scene, over):
-    """A Simulation of ``scene`` (its DEFAULTS, not its YAML) with the overrides ``over``
-    (flat dotted keys), progress bar off; for benchmarks (also benchmarks/*.py)."""
+    """A Simulation of ``scene`` — a scene name (its DEFAULTS, not its YAML) or a scene
+    file (``*.yaml``) — with the overrides ``over`` (flat dotted keys), progress bar off;
+    for benchmarks (also benchmarks/*.py)."""
     from . import config
     from .integrator import Simulation
     from .run import build
-    cfg = config.resolve({"scene": scene}, dict(over, **{"output.progress": False}))
+    over = dict(over, **{"output.progress": False})
+    if str(scene).endswith(".yaml"):
+        cfg = config.load(str(scene), over)
+    else:
+        cfg = config.resolve({"scene": scene}, over)
     der, setup = build(cfg)
     return Simulation(cfg, der, setup)
 
