@@ -116,6 +116,10 @@ CORE: dict[str, Param] = {
                                           "an overfull kernel's excess per step; 0 = the "
                                           "paper's divergence-free source (isph/pressure.py)",
                                           lo=0.0, hi=1.0),
+    "numerics.shifting": Param(0.0, "float", "-", "A of Fickian particle shifting "
+                               "(Lind et al. 2012) after each step, δr = −A h² ∇C, tangential "
+                               "only at free surfaces, velocity carried by a Taylor step; 0 = "
+                               "off, the paper's method (isph/shifting.py)", lo=0.0, hi=2.0),
     "numerics.preconditioner": Param("auto", "choice", "-", "PPE preconditioner: auto "
                                      "(default: jacobi until a solve needs more than 60 (2D) / "
                                      "50 (3D) iterations or fails, then amg for the rest of the "

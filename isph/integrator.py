@@ -35,12 +35,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import forces, neighbors
+from . import forces, neighbors, shifting
 from .io import Frame
 from .kinds import FLUID
 from .pressure import PPE, PressureSolveError
 
-PHASES = ("neighbours", "forces", "ppe_assemble", "ppe_solve", "integrate", "output")
+PHASES = ("neighbours", "forces", "ppe_assemble", "ppe_solve", "integrate", "output", "shifting")
 
 
 class Unstable(RuntimeError):
@@ -137,6 +137,8 @@ class Simulation:
                        density_relaxation=cfg["numerics.density_relaxation"])
         self.p_o = cfg["numerics.p_ambient"]
         self.renormalise = cfg["numerics.pressure_gradient"] == "renormalised"
+        self.shifting = cfg["numerics.shifting"]
+        self.shift_max = 0.0
         # wetting deficit per fluid particle (numerics.wall_pressure: deficit), else None
         self.fdef = (np.zeros((self.nf, 3)) if cfg["numerics.wall_pressure"] == "deficit"
                      else None)
@@ -147,6 +149,8 @@ class Simulation:
         self.timings = Timings()
         self.log = {k: [] for k in ("step", "t", "dt", "ppe_iterations", "ppe_residual",
                                     "ppe_amg", "max_speed", "neighbours_mean")}
+        if self.shifting > 0:
+            self.log["shift_max"] = []  # largest shift of the step [m]
         self.dt0 = None
         n = len(setup.x)
         if state is None:
@@ -275,6 +279,16 @@ class Simulation:
         if self.bodies is not None:
             self.bodies.finish_step(dt, st, a_star, ap)
         st.p = p
+        # 7b. optional particle shifting (isph/shifting.py), at r^{n+1} on this step's list
+        if self.shifting > 0:
+            t0 = time.perf_counter()
+            dr, du = shifting.shift(st.x, st.v, st.kind, nf, self.indptr, self.indices,
+                                    self.lengths, self.der.h, self.der.dx, self.shifting,
+                                    self.ppe.ksum_full)
+            st.x[:nf] += dr
+            st.v[:nf] += du
+            self.shift_max = float(np.max(np.linalg.norm(dr, axis=1), initial=0.0))
+            self.timings.add("shifting", t0)
         # 8. advance
         st.t += dt
         st.step += 1
@@ -350,6 +364,8 @@ class Simulation:
                 self.log["max_speed"].append(float(np.max(np.linalg.norm(st.v[: self.nf],
                                                                          axis=1), initial=0)))
                 self.log["neighbours_mean"].append(self.indptr[self.nf] / max(self.nf, 1))
+                if self.shifting > 0:
+                    self.log["shift_max"].append(self.shift_max)
                 self.check_stable()
                 if callback is not None:
                     callback(self)
