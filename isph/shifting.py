@@ -77,7 +77,15 @@ def _shift_impl(x, v, phi, nf, indptr, indices, lengths, h, dx, V, D, surface_fi
         gp2 = 0.0
         near = phi[i] < surface_fill
         walled = False  # a wall or solid particle within 2h
-        g = np.zeros((3, 3))
+        g00 = 0.0  # Σ V (u_j − u_i) ⊗ ∇W, without V: g_ab = ∂u_a/∂x_b / V
+        g01 = 0.0
+        g02 = 0.0
+        g10 = 0.0
+        g11 = 0.0
+        g12 = 0.0
+        g20 = 0.0
+        g21 = 0.0
+        g22 = 0.0
         xi0 = x[i, 0]
         xi1 = x[i, 1]
         xi2 = x[i, 2] if d == 3 else 0.0
@@ -107,11 +115,22 @@ def _shift_impl(x, v, phi, nf, indptr, indices, lengths, h, dx, V, D, surface_fi
                 gn0 += dp * f * r0
                 gn1 += dp * f * r1
                 gn2 += dp * f * r2
-            for a in range(d):
-                dua = v[j, a] - v[i, a]
-                g[a, 0] += dua * f * r0
-                g[a, 1] += dua * f * r1
-                g[a, 2] += dua * f * r2
+            fr0 = f * r0
+            fr1 = f * r1
+            fr2 = f * r2
+            du0 = v[j, 0] - v[i, 0]
+            du1 = v[j, 1] - v[i, 1]
+            g00 += du0 * fr0
+            g01 += du0 * fr1
+            g10 += du1 * fr0
+            g11 += du1 * fr1
+            if d == 3:
+                du2 = v[j, 2] - v[i, 2]
+                g02 += du0 * fr2
+                g12 += du1 * fr2
+                g20 += du2 * fr0
+                g21 += du2 * fr1
+                g22 += du2 * fr2
         s0 = -D * V * gc0
         s1 = -D * V * gc1
         s2 = -D * V * gc2
@@ -143,8 +162,10 @@ def _shift_impl(x, v, phi, nf, indptr, indices, lengths, h, dx, V, D, surface_fi
         dr[i, 1] = s1
         if d == 3:
             dr[i, 2] = s2
-        for a in range(d):
-            du[i, a] = V * (g[a, 0] * s0 + g[a, 1] * s1 + g[a, 2] * s2)
+        du[i, 0] = V * (g00 * s0 + g01 * s1 + g02 * s2)
+        du[i, 1] = V * (g10 * s0 + g11 * s1 + g12 * s2)
+        if d == 3:
+            du[i, 2] = V * (g20 * s0 + g21 * s1 + g22 * s2)
 
 
 _SHIFT = dual(_shift_impl)

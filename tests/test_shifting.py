@@ -158,7 +158,8 @@ def test_contact_line_region_is_not_shifted():
 
 
 def test_displaced_particle_returns_in_3d():
-    """3D: the restoring rate is A h² V |W''(0)| = A·105/(16π) (Δx/h)³ (Wendland C2)."""
+    """3D: the restoring rate is A h² V |W''(0)| = A·105/(16π) (Δx/h)³ (Wendland C2), and
+    the velocity follows the shift of a linear field."""
     n, h = 16, 3.0
     g = (np.arange(n) + 0.5) * DX
     x = np.array(np.meshgrid(g, g, g, indexing="ij")).reshape(3, -1).T
@@ -168,8 +169,11 @@ def test_displaced_particle_returns_in_3d():
     box = neighbors.Box([0, 0, 0], [n * DX] * 3, [True] * 3, 3)
     kind = np.full(len(x), FLUID, np.int8)
     ip, ind = neighbors.build_neighbors(x, kind == FLUID, box, 2 * h)
-    dr, _ = shifting.shift(x, np.zeros_like(x), kind, len(x), ip, ind, box.lengths, h, DX, A,
-                           lattice_kernel_sum(3, DX, h))
+    G = np.array([[0.3, -0.2, 0.1], [0.1, 0.5, -0.4], [0.2, 0.0, -0.8]])
+    v = x @ G.T   # a linear field (the periodic wrap's jump lies beyond i's kernel)
+    dr, du = shifting.shift(x, v, kind, len(x), ip, ind, box.lengths, h, DX, A,
+                            lattice_kernel_sum(3, DX, h))
+    np.testing.assert_allclose(du[i], G @ dr[i], rtol=0.02)
     rate = A * 105.0 / (16.0 * math.pi) * (DX / h) ** 3
     cos = -dr[i] @ delta / (np.linalg.norm(dr[i]) * np.linalg.norm(delta))
     assert cos > 0.999
@@ -177,14 +181,7 @@ def test_displaced_particle_returns_in_3d():
 
 
 # ------------------------------------------------------------------ in the engine
-def _run(tmp_path, name, raw, **over):
-    from isph import config
-    from isph.run import run
-    cfg = config.resolve(raw, over)
-    path = str(tmp_path / f"{name}.h5")
-    status, msg, _ = run(cfg, out=path, progress=False)
-    assert status == "ok", msg
-    return path
+from test_capillary_physics import _run  # noqa: E402  (the same small runs)
 
 
 @pytest.mark.slow
