@@ -107,9 +107,9 @@ def _shift_impl(x, v, phi, nf, indptr, indices, lengths, h, dx, V, D, surface_fi
                 gp0 += ft * r0
                 gp1 += ft * r1
                 gp2 += ft * r2
-            if j >= nf:
+            if j >= nf:  # fluid rows come first: a wall or solid particle
                 walled = True
-            if j < nf:  # liquid neighbour: the fill field's gradient
+            else:  # liquid neighbour: the fill field's gradient
                 near = near or phi[j] < surface_fill
                 dp = phi[j] - phi[i]
                 gn0 += dp * f * r0
@@ -134,7 +134,7 @@ def _shift_impl(x, v, phi, nf, indptr, indices, lengths, h, dx, V, D, surface_fi
         s0 = -D * V * gc0
         s1 = -D * V * gc1
         s2 = -D * V * gc2
-        if near and walled:  # contact-line region: only close pairs part
+        if near and walled:  # contact-line region: only the close pairs' part
             s0 = -D * V * gp0
             s1 = -D * V * gp1
             s2 = -D * V * gp2

@@ -216,3 +216,33 @@ def test_shifting_leaves_the_drop_period(tmp_path):
     r = METRICS["oscillation"](p)
     assert r["overdamped"] is False and r["n_periods"] >= 2.5
     assert abs(r["period_error"]) < 0.02
+
+
+def test_resume_with_shifting_is_bitwise(tmp_path):
+    """Shifting keeps no state between steps: a run resumed from a frame ends bitwise
+    where the uninterrupted one does, and its log carries the shift sizes."""
+    import shutil
+
+    import h5py
+
+    from isph import config
+    from isph.io import read_frames, read_meta
+    from isph.run import run
+    raw = {"scene": "oscillating_drop", "dim": 2,
+           "numerics": {"dx": 0.2, "h_ratio": 3.0, "t_end": 0.6, "shifting": 0.5},
+           "output": {"every": 0.15, "progress": False}}
+    cfg = config.resolve(raw)
+    a, b = tmp_path / "a.h5", tmp_path / "b.h5"
+    assert run(cfg, out=str(a), progress=False)[0] == "ok"
+    shutil.copy(a, b)
+    with h5py.File(b, "r+") as f:
+        for n in sorted(f["frames"])[2:]:
+            del f["frames"][n]
+    assert run(cfg, out=str(b), resume=True, progress=False)[0] == "ok"
+    fa, fb = list(read_frames(a))[-1], list(read_frames(b))[-1]
+    assert fa.step == fb.step
+    for k in ("x", "v", "p"):
+        assert np.array_equal(getattr(fa, k), getattr(fb, k)), k
+    la, lb = read_meta(a)["log"], read_meta(b)["log"]
+    assert np.array_equal(la["shift_max"], lb["shift_max"])
+    assert 0 < la["shift_max"].max() <= shifting.CAP * cfg["numerics.dx"] * (1 + 1e-12)
