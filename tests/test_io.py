@@ -83,6 +83,20 @@ def test_resume_refuses_other_config(tmp_path):
     assert r.returncode == 5 and "scene" in r.stderr
 
 
+def resume_from_second_frame(cfg, a, b):
+    """Copy run file ``a`` to ``b``, keep its first two frames, resume ``b`` to the end;
+    the last frames of both."""
+    import shutil
+
+    from isph.run import run
+    shutil.copy(a, b)
+    with h5py.File(b, "r+") as f:
+        for n in sorted(f["frames"])[2:]:
+            del f["frames"][n]
+    assert run(cfg, out=str(b), resume=True, progress=False)[0] == "ok"
+    return list(read_frames(a))[-1], list(read_frames(b))[-1]
+
+
 def test_resume_keeps_the_auto_preconditioner(tmp_path, monkeypatch):
     """numerics.preconditioner auto: a run that has moved to AMG resumes on AMG (the
     frame records it), so the resumed run stays bitwise identical.  The switch threshold
@@ -98,13 +112,7 @@ def test_resume_keeps_the_auto_preconditioner(tmp_path, monkeypatch):
     a, b = tmp_path / "a.h5", tmp_path / "b.h5"
     assert run(cfg, out=str(a), progress=False)[0] == "ok"
     assert read_meta(a)["log"]["ppe_amg"][-1] == 1.0
-    import shutil
-    shutil.copy(a, b)
-    with h5py.File(b, "r+") as f:
-        for n in sorted(f["frames"])[2:]:
-            del f["frames"][n]
-    assert run(cfg, out=str(b), resume=True, progress=False)[0] == "ok"
-    fa, fb = list(read_frames(a))[-1], list(read_frames(b))[-1]
+    fa, fb = resume_from_second_frame(cfg, a, b)
     assert fa.step == fb.step
     for k in ("x", "v", "p", "a"):
         assert np.array_equal(getattr(fa, k), getattr(fb, k)), k

@@ -221,12 +221,10 @@ def test_shifting_leaves_the_drop_period(tmp_path):
 def test_resume_with_shifting_is_bitwise(tmp_path):
     """Shifting keeps no state between steps: a run resumed from a frame ends bitwise
     where the uninterrupted one does, and its log carries the shift sizes."""
-    import shutil
-
-    import h5py
+    from test_io import resume_from_second_frame
 
     from isph import config
-    from isph.io import read_frames, read_meta
+    from isph.io import read_meta
     from isph.run import run
     raw = {"scene": "oscillating_drop", "dim": 2,
            "numerics": {"dx": 0.2, "h_ratio": 3.0, "t_end": 0.6, "shifting": 0.5},
@@ -234,12 +232,7 @@ def test_resume_with_shifting_is_bitwise(tmp_path):
     cfg = config.resolve(raw)
     a, b = tmp_path / "a.h5", tmp_path / "b.h5"
     assert run(cfg, out=str(a), progress=False)[0] == "ok"
-    shutil.copy(a, b)
-    with h5py.File(b, "r+") as f:
-        for n in sorted(f["frames"])[2:]:
-            del f["frames"][n]
-    assert run(cfg, out=str(b), resume=True, progress=False)[0] == "ok"
-    fa, fb = list(read_frames(a))[-1], list(read_frames(b))[-1]
+    fa, fb = resume_from_second_frame(cfg, a, b)
     assert fa.step == fb.step
     for k in ("x", "v", "p"):
         assert np.array_equal(getattr(fa, k), getattr(fb, k)), k
