@@ -22,6 +22,8 @@
 #   numerics.density_relaxation: 0.05 as well -9.1 / -1.8 / +1.6 % (1.0 mm at t 0.6 s;
 #   see README); at this file's dx (0.03125 mm) w 0.5 mm -2.0 % at 0.3 s, with close
 #   particle pairs and a cavity in the column on the way (isph measure packing; README).
+# numerics.shifting: 0.5 (opt-in; isph/shifting.py) keeps particle pairs from closing
+#   in the column (close pairs 36 -> 5 a frame at dx 0.0625 mm; README).
 # numerics.density_relaxation: the slot packs its liquid 5-7 % denser than one particle
 #   per dx^2 (slot_fill), which makes the column heavier; 0.05 takes that out.
 #
