@@ -94,9 +94,7 @@ def _shift_impl(x, v, phi, nf, indptr, indices, lengths, h, dx, V, D, surface_fi
             r0 = min_image(xi0 - x[j, 0], L0)
             r1 = min_image(xi1 - x[j, 1], L1)
             r2 = min_image(xi2 - x[j, 2], L2) if d == 3 else 0.0
-            r = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
-            if r >= 2.0 * h or j == i:
-                continue
+            r = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)  # < 2h, j ≠ i: the list's pairs
             f = kernels.dw_over_r(r, h, d)
             q = kernels.w(r, h, d) / wdx
             ft = f * (1.0 + R_TENSILE * q ** N_TENSILE)
