@@ -124,6 +124,25 @@ def test_laplace_metric(tmp_path):
     assert r["sigma_implied"] == pytest.approx(1.0)
 
 
+def test_laplace_metric_of_a_bubble(tmp_path):
+    """Liquid at the physical pressure −σ/R beyond 2h of the hole and +5 nearer (the
+    surface layer): the metric reads −σ/R from the far liquid only, σ_implied = σ."""
+    cfg = config.resolve({"scene": "static_drop", "geometry": {"shape": "bubble", "side": 0.8}},
+                         {"numerics.dx": 0.05, "numerics.h_ratio": 3.0})
+    der, s = build(cfg)
+    R = s.info["R"]
+    r = np.sqrt(np.sum(s.x ** 2, axis=1))
+    p = np.where(r > R + 2.0 * der.h, -1.0 / R, 5.0)
+    path = str(tmp_path / "bub.h5")
+    write_run(path, cfg, [(t, s.x, np.zeros_like(s.x), p, s.kind) for t in np.linspace(0, 10, 11)])
+    m = METRICS["laplace"](path)
+    assert m["R"] == pytest.approx(R)
+    assert m["dp_exact"] == pytest.approx(-1.0 / R)
+    assert m["error"] == pytest.approx(0.0, abs=1e-12)
+    assert m["sigma_implied"] == pytest.approx(1.0)
+    assert m["p_virial_implied"] == pytest.approx(der.p_virial)
+
+
 @pytest.mark.parametrize("hr", [3.0, 3.75])
 def test_kirkwood_buff_lambda_on_a_lattice_slab(hr):
     """σ of Eqs. 20–21 (λ by quadrature) against the pair-force stress summed over a
@@ -220,6 +239,42 @@ def test_rise_metric_on_a_flat_column(tmp_path):
     assert r["error"] == pytest.approx(2e-3 / r["jurin_mean"] - 1)
     assert r["paper_analytic"] == pytest.approx(5.01e-3)
     assert r["paper_sph"] == pytest.approx(5.12e-3)
+    assert r["meniscus_theta_deg"] == pytest.approx(90.0, abs=1e-6)   # flat: no curvature,
+    assert r["sigma_meniscus"] is None                                # so no tension to read
+
+
+def test_rise_metric_splits_a_meniscus_into_angle_and_tension(tmp_path):
+    """A column whose strips end exactly on a circular meniscus of 35° (paper Δx, w = 16
+    Δx), its bottom 1.8 mm above the reservoir: the fit returns 35° and the tension
+    σ_m = ρ g h_b / k of that arc, and error_bottom = (σ_m/σ)(cos θ_m/cos θ) − 1."""
+    dx = 3.125e-5
+    cfg = config.resolve({"scene": "capillary_rise", "initial": {"column_height": 2e-3}},
+                         {"numerics.dx": dx})
+    der, s = build(cfg)
+    w, level, hb, theta = 5e-4, 1e-3, 1.8e-3, 35.0
+    k = 2.0 * np.cos(np.radians(theta)) / w
+    slot = (s.kind == FLUID) & (np.abs(s.x[:, 0]) < 0.5 * w)
+    keep = ~slot
+    cols = []
+    for xc in np.unique(s.x[slot, 0]):
+        top = level + hb + k * xc ** 2 / (1.0 + np.sqrt(1.0 - (k * xc) ** 2))
+        ys = np.arange(s.x[slot, 1].min(), top - 0.5 * dx, dx)
+        cols.append(np.column_stack([np.full(ys.size + 1, xc), np.r_[ys, top - 0.5 * dx]]))
+    x = np.vstack([s.x[keep]] + cols)
+    kind = np.r_[s.kind[keep], np.full(len(x) - np.count_nonzero(keep), FLUID, dtype=np.int8)]
+    path = str(tmp_path / "men.h5")
+    write_run(path, cfg, [(t, x, np.zeros_like(x), np.zeros(len(x)), kind) for t in (0.0, 0.1)])
+    r = METRICS["rise"](path)
+    assert r["height_bottom"] == pytest.approx(hb, abs=0.5 * dx)   # the centre strips' top
+    assert r["meniscus_theta_deg"] == pytest.approx(theta, abs=1e-3)
+    assert r["meniscus_radius"] == pytest.approx(1.0 / k, rel=1e-5)
+    assert r["sigma_meniscus"] == pytest.approx(der.rho * 9.81 * hb / k, rel=1e-6)
+    assert r["sigma_meniscus_ratio"] == pytest.approx(r["sigma_meniscus"] / der.sigma)
+    lo, hi = r["meniscus_theta_range_deg"]
+    assert lo == pytest.approx(theta, abs=1e-3) and hi == pytest.approx(theta, abs=1e-3)
+    predicted = r["sigma_meniscus_ratio"] * np.cos(np.radians(r["meniscus_theta_deg"])) \
+        / np.cos(np.radians(30.0)) - 1.0
+    assert r["error_bottom"] == pytest.approx(predicted, abs=0.5 * dx / r["jurin_bottom"])
 
 
 def test_fluctuation_metric_matches_array_function(tmp_path):

@@ -108,6 +108,41 @@ def test_static_drop_square_and_slab(dim):
     assert _min_distance(s.x, s.box) > 0.99 * der.dx  # images tile the period exactly
 
 
+@pytest.mark.parametrize("dim", [2, 3])
+def test_static_drop_bubble(dim):
+    """A square/cube hole of side L in a periodic box of side L + 16h (auto) or
+    geometry.box: the images tile, the hole holds the missing volume, the reference is
+    the liquid's suction −(d − 1)σ/R."""
+    dx, hr, L = 0.1, 3.0, 0.8
+    cfg, der, s = _build({"scene": "static_drop", "dim": dim, "geometry": {"shape": "bubble",
+                                                                         "side": L}},
+                         **{"numerics.dx": dx, "numerics.h_ratio": hr})
+    B = round((L + 16 * hr * dx) / dx) * dx
+    assert list(s.box.periodic[:dim]) == [True] * dim
+    assert s.box.lengths[0] == pytest.approx(B)
+    assert len(s.x) == round((B / dx) ** dim - (L / dx) ** dim)
+    assert not np.any(np.all(np.abs(s.x) < 0.5 * L, axis=1))          # the hole is empty
+    assert _min_distance(s.x, s.box) > 0.99 * dx
+    R = s.info["R"]
+    assert R == pytest.approx(L * (1 / math.pi if dim == 2 else 3 / (4 * math.pi)) ** (1 / dim))
+    assert s.info["dp"] == pytest.approx(-(dim - 1) * 1.0 / R)
+    _, _, s = _build({"scene": "static_drop", "dim": dim,
+                      "geometry": {"shape": "bubble", "side": L, "box": 8.0}},
+                     **{"numerics.dx": dx, "numerics.h_ratio": hr})
+    assert s.box.lengths[0] == pytest.approx(8.0)
+
+
+def test_static_drop_bubble_bad_input():
+    with pytest.raises(config.ConfigError, match="geometry.box"):
+        _build({"scene": "static_drop", "geometry": {"box": 5.0}}, **{"numerics.dx": 0.1})
+    with pytest.raises(config.ConfigError, match="geometry.box"):    # box − hole < 8h
+        _build({"scene": "static_drop", "geometry": {"shape": "bubble", "side": 0.8, "box": 2.0}},
+               **{"numerics.dx": 0.1, "numerics.h_ratio": 3.0})
+    with pytest.raises(config.ConfigError, match="geometry.side"):   # hole of one cell
+        _build({"scene": "static_drop", "geometry": {"shape": "bubble", "side": 0.15}},
+               **{"numerics.dx": 0.1, "numerics.h_ratio": 3.0})
+
+
 @pytest.mark.parametrize("theta", [30.0, 60.0, 90.0, 150.0])
 @pytest.mark.parametrize("dim", [2, 3])
 def test_sessile_cap_reference(theta, dim):

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from isph.measure.laplace import centre_pressure, laplace_jump
+from isph.measure.laplace import centre_pressure, far_pressure, hole_centre, laplace_jump
 from isph.measure.oscillation import (OscillationNotMeasurable, decay_rate, drop_axes,
                                       equivalent_radius, lamb_decay_rate, oscillation_period,
                                       overdamped, rayleigh_period, sigma_from_period)
@@ -257,6 +257,37 @@ def test_centre_pressure_of_parabolic_field(dim, R, dx):
     mean_r2 = (f * R) ** 2 / 2 if dim == 2 else 3 * (f * R) ** 2 / 5
     assert c.mean == pytest.approx(p0 - k * mean_r2, abs=k * 2 * f * R * dx)
     assert c.stderr == pytest.approx(np.std(p[np.sum(x**2, 1) < (f * c.radius) ** 2], ddof=1) / np.sqrt(c.n))
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("centre", [(0.3, -0.2, 0.1), (1.9, -1.95, 1.8)])   # the second wraps
+def test_hole_centre_and_far_pressure(dim, centre):
+    """A ball-shaped hole at c in a periodic lattice box of side 4 (the second c puts it
+    across the box's faces): the hole centre comes back to within a lattice cell's
+    asymmetry, and far_pressure averages exactly the particles beyond R + margin."""
+    L, dx, R = 4.0, 0.1 if dim == 2 else 0.2, 0.7
+    g = (np.arange(int(L / dx)) + 0.5) * dx - 0.5 * L
+    x = np.stack([a.ravel() for a in np.meshgrid(*([g] * dim), indexing="ij")], axis=1)
+    c = np.array(centre[:dim])
+    d = x - c
+    d -= L * np.round(d / L)
+    r = np.sqrt(np.sum(d * d, axis=1))
+    x, r = x[r > R], r[r > R]
+    assert hole_centre(x, L) == pytest.approx(c, abs=0.5 * dx)
+    p = np.where(r > 1.2, -2.0, 5.0)      # liquid far from the hole at −2
+    fp = far_pressure(x, p, L, R, 0.55)
+    assert fp.mean == pytest.approx(-2.0)
+    # the same particles up to the shell that the centre's ≤ 0.5 dx offset moves
+    assert abs(fp.n - np.count_nonzero(r > R + 0.55)) < 0.02 * fp.n
+    with pytest.raises(ValueError, match="margin"):
+        far_pressure(x, p, L, R, -1.0)
+    with pytest.raises(ValueError, match="enlarge"):
+        far_pressure(x, p, L, R, 3.0)
+    with pytest.raises(ValueError, match="period"):
+        hole_centre(x, 0.0)
+    with pytest.raises(ValueError, match="no hole"):
+        hole_centre(np.stack([a.ravel() for a in np.meshgrid(*([g] * dim), indexing="ij")],
+                             axis=1), L)
 
 
 # --------------------------------------------------------------------------------------

@@ -4,7 +4,7 @@ import pytest
 from scipy import integrate
 
 from isph.measure.rise import (_tops, jurin_height, jurin_mean_height, meniscus_area,
-                               outer_level_fit, rise_height)
+                               meniscus_fit, outer_level_fit, rise_height)
 
 
 def test_jurin_hand_computation():
@@ -197,3 +197,49 @@ def test_crowded_column_reads_high_by_area_not_by_surface():
     assert crowded["mean_column"] == pytest.approx(plain["mean_column"], abs=1e-12)
     assert crowded["slot_fill"] == pytest.approx(1.06, abs=0.01)
     assert crowded["area_height"] > plain["area_height"] + 0.05 * h_col
+
+
+def _arc_tops(theta_deg, w, dx, y_b):
+    """Strip centres (on the dx grid, slot -w/2..w/2) and the exact tops of a circular
+    meniscus of contact angle θ with its bottom at y_b."""
+    xs = (np.arange(-int(round(w / dx)) // 2, int(round(w / dx)) // 2) + 0.5) * dx
+    k = 2.0 * np.cos(np.radians(theta_deg)) / w
+    top = y_b + k * xs ** 2 / (1.0 + np.sqrt(1.0 - (k * xs) ** 2))
+    return xs, top, k
+
+
+@pytest.mark.parametrize("theta", [10.0, 30.0, 60.0, 90.0, 120.0, 150.0])
+def test_meniscus_fit_recovers_the_arc(theta):
+    """Exact tops of an arc, 16 strips: angle, curvature and bottom come back to the
+    least-squares tolerance; margins only drop strips."""
+    dx = 3.125e-5
+    w = 16 * dx
+    xs, top, k = _arc_tops(theta, w, dx, 5e-3)
+    for margin in (0.0, 1.0, 2.0):
+        f = meniscus_fit(xs, top, -0.5 * w, 0.5 * w, dx, margin)
+        assert f["theta_deg"] == pytest.approx(theta, abs=1e-3)
+        assert f["curvature"] == pytest.approx(k, rel=1e-5, abs=1e-3)
+        assert f["bottom"] == pytest.approx(5e-3, abs=1e-4 * dx)
+        assert f["rms"] < 1e-4 * dx
+        assert f["n"] == 16 - 2 * int(margin)
+    assert meniscus_fit(xs, top, -0.5 * w, 0.5 * w, dx)["radius"] == (
+        pytest.approx(1.0 / k) if theta != 90.0 else float("inf"))
+
+
+def test_meniscus_fit_ignores_strips_outside_the_slot_and_checks_input():
+    dx = 1e-4
+    w = 12 * dx
+    xs, top, _ = _arc_tops(40.0, w, dx, 1e-3)
+    wide = np.r_[xs - 20 * dx, xs, xs + 20 * dx]   # strips beyond both plates
+    f = meniscus_fit(wide, np.r_[top + 1, top, top - 1], -0.5 * w, 0.5 * w, dx)
+    assert f["theta_deg"] == pytest.approx(40.0, abs=1e-3)
+    with pytest.raises(ValueError, match="need 4"):
+        meniscus_fit(xs, top, -0.5 * w, 0.5 * w, dx, margin=4.5)
+    with pytest.raises(ValueError, match="margin"):
+        meniscus_fit(xs, top, -0.5 * w, 0.5 * w, dx, margin=-1)
+    with pytest.raises(ValueError, match="same length"):
+        meniscus_fit(xs, top[:-1], -0.5 * w, 0.5 * w, dx)
+    with pytest.raises(ValueError, match="slot_x1"):
+        meniscus_fit(xs, top, 0.5 * w, -0.5 * w, dx)
+    with pytest.raises(ValueError, match="top"):
+        meniscus_fit(xs, np.where(xs > 0, np.nan, top), -0.5 * w, 0.5 * w, dx)

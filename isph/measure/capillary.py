@@ -400,6 +400,15 @@ def measure_rise(path, max_frames=60):
     drift_mean : relative change of height_mean over the late frames (settling check)
     paper_analytic, paper_sph : the paper's Table 1 heights for this width [m] (None if
         the width is not one of 0.50/0.75/1.00 mm)
+    meniscus_theta_deg, meniscus_radius, sigma_meniscus, sigma_meniscus_ratio : the
+        circular arc fitted to the late frames' mean strip tops, 1 Δx clear of the plates
+        (:func:`~isph.measure.rise.meniscus_fit`): apparent contact angle [deg], radius
+        [m], and the tension σ_m = ρ g h_b / k the meniscus exerts [N/m] and σ_m/σ, h_b
+        the fitted bottom above the late mean outer level, so that error_bottom ≈
+        (σ_m/σ)(cos θ_m/cos θ) − 1 for the late frames (None where the slot holds fewer
+        than 6 strips; σ_m None for a flat meniscus)
+    meniscus_theta_range_deg : (min, max) of θ_m over margins of 0, 1, 2 Δx (the fit's
+        sensitivity to the strips next to the plates)
     """
     from ..scenes.capillary_rise import exact, layout
     cfg, der, frames = _load(path)
@@ -427,6 +436,7 @@ def measure_rise(path, max_frames=60):
     late = hm[tt >= LATE_FRACTION * t_last]
     drift = (late[-1] - late[0]) / late[-1] if late.size > 1 and late[-1] != 0 else None
     row = PAPER_TABLE1_MM.get(round(w * 1e3, 2))
+    men = _meniscus(frames, tt[tt >= LATE_FRACTION * t_last], hs, series, w, L, der, lay["g"])
     out = {"height_bottom": _num(last["meniscus_bottom"]), "height_mean": _num(last["mean_column"]),
            "height_contact": _num(last["contact_line"]),
            "jurin_bottom": _num(ex["height_bottom"]), "jurin_mean": _num(ex["height_mean"]),
@@ -446,9 +456,47 @@ def measure_rise(path, max_frames=60):
            "heights_bottom": _nums([h["meniscus_bottom"] for h in hs]),
            "drift_mean": _num(drift),
            "paper_analytic": row[0] * 1e-3 if row else None,
-           "paper_sph": row[1] * 1e-3 if row else None}
+           "paper_sph": row[1] * 1e-3 if row else None, **men}
     out.update(measure_status(path))
     return out
+
+
+def _meniscus(frames, t_late, hs, series, w, L, der, g):
+    """Meniscus keys of :func:`measure_rise`: circle fit to the late frames' mean strip
+    tops in the slot."""
+    keys = ("meniscus_theta_deg", "meniscus_radius", "sigma_meniscus", "sigma_meniscus_ratio",
+            "meniscus_theta_range_deg")
+    none = dict.fromkeys(keys)
+    late = [(fr, h) for fr, h in zip(series, hs) if fr.t >= t_late.min()] if t_late.size else []
+    tops, levels = [], []
+    for fr, h in late:
+        x = fr.x[_fluid(fr)]
+        xw = (x[:, 0] + 0.5 * L) % L - 0.5 * L
+        xs, top = _rise._tops(np.c_[xw, x[:, 1]], der.dx)
+        ins = np.abs(xs) < 0.5 * w
+        tops.append(dict(zip(np.round(xs[ins] / der.dx, 3), top[ins])))
+        levels.append(h["outer_level"])
+    common = sorted(set.intersection(*(set(t) for t in tops))) if tops else []
+    if len(common) < 6:
+        return none
+    xs = np.array(common) * der.dx
+    top = np.array([[t[k] for k in common] for t in tops]).mean(axis=0)
+    level = float(np.mean(levels))
+    fits = {}
+    for margin in (0.0, 1.0, 2.0):
+        try:
+            fits[margin] = _rise.meniscus_fit(xs, top, -0.5 * w, 0.5 * w, der.dx, margin)
+        except ValueError:
+            pass
+    f = fits.get(1.0)
+    if f is None:
+        return none
+    sig = der.rho * g * (f["bottom"] - level) / f["curvature"] if f["curvature"] else None
+    th = [v["theta_deg"] for v in fits.values()]
+    return {"meniscus_theta_deg": f["theta_deg"], "meniscus_radius": _num(f["radius"]),
+            "sigma_meniscus": _num(sig),
+            "sigma_meniscus_ratio": None if sig is None else _num(sig / der.sigma),
+            "meniscus_theta_range_deg": [min(th), max(th)]}
 
 
 # ------------------------------------------------------------------------------- laplace
@@ -532,25 +580,35 @@ def measure_laplace(path, radius_fraction=0.5):
     (``geometry.shape: slab``) Δp must be 0: the "centre" is the middle half of the
     layer, ``dp_exact`` = 0, ``error`` is None, ``virial_error`` = p_virial_implied/p_virial
     − 1, and the mechanical surface tension of the last frame is summed from the pair
-    forces (:func:`slab_surface_tension`).
+    forces (:func:`slab_surface_tension`).  For a bubble (``geometry.shape: bubble``) the
+    liquid's pressure is measured farther than R + 4h from the hole
+    (:func:`~isph.measure.laplace.far_pressure`), R the radius of the equal-area /
+    equal-volume hole, and Δp = −σ/R (2D), −2σ/R (3D).
 
     Keys
     ----
     dp, dp_err : measured jump and its standard error (frame-to-frame) [Pa]
-    dp_exact : σ/R (2D) or 2σ/R (3D), 0 for a slab [Pa];  error : dp/dp_exact − 1
+    dp_exact : σ/R (2D) or 2σ/R (3D), negative for a bubble, 0 for a slab [Pa];
+        error : dp/dp_exact − 1
     p_centre_raw : mean centre p_ISPH − p_o [Pa];  p_virial : P_v of Eqs. 22–23 [Pa]
     p_virial_implied : dp_exact − p_centre_raw [Pa];  virial_error : its ratio to
         p_virial − 1
-    sigma_implied : σ that the measured dp implies, dp·R/(d − 1) [N/m] (None for a slab)
+    sigma_implied : σ that the measured dp implies, σ·dp/dp_exact [N/m] (None for a slab)
     sigma_pair, sigma_pressure, sigma_mechanical : slab only, last frame [N/m]
     R [m] (None for a slab), t, dp_series : per-frame Δp over all frames [s], [Pa]
     """
     cfg, der, frames = _load(path)
     p_o = float(cfg["numerics.p_ambient"])
     slab = cfg["geometry.shape"] == "slab"
+    bubble = cfg["geometry.shape"] == "bubble"
     n = int(np.count_nonzero(_fluid(frames[0])))
     if slab:
         R, dp_exact = None, 0.0
+    elif bubble:
+        period = float(_periodic_box(cfg)[0])
+        from ..scenes.static_drop import bubble_radius
+        R = bubble_radius(n, der.dx, der.dim, period)
+        dp_exact = -float(_lp.laplace_jump(der.sigma, R, der.dim))
     else:
         R = float(_osc.equivalent_radius(n, der.dx, der.dim))
         dp_exact = float(_lp.laplace_jump(der.sigma, R, der.dim))
@@ -562,6 +620,8 @@ def measure_laplace(path, radius_fraction=0.5):
             z = fr.x[f, -1]
             sel = np.abs(z - z.mean()) < 0.25 * cfg["geometry.side"]
             return float(p[sel].mean()) - p_o
+        if bubble:
+            return _lp.far_pressure(fr.x[f], p, period, R, 4.0 * der.h).mean - p_o
         return _lp.centre_pressure(fr.x[f], p, radius_fraction, radius=R).mean - p_o
     series = [centre(fr, "p") for fr in frames]
     late = _late(frames)
@@ -575,7 +635,7 @@ def measure_laplace(path, radius_fraction=0.5):
            "p_centre_raw": float(raws.mean()), "p_virial": der.p_virial,
            "p_virial_implied": implied,
            "virial_error": implied / der.p_virial - 1.0 if der.p_virial else None,
-           "sigma_implied": None if slab else dp * R / (der.dim - 1), "R": R,
+           "sigma_implied": None if slab else dp / dp_exact * der.sigma, "R": R,
            "t": _nums([fr.t for fr in frames]), "dp_series": _nums(series)}
     if slab:
         fr = frames[-1]

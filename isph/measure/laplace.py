@@ -1,7 +1,8 @@
 """Static drop: centre pressure and the Young–Laplace jump (REFERENCES.md).
 
 Compare ``centre_pressure(x, p).mean`` (with the virial pressure of Eqs. 22–23 removed)
-with ``laplace_jump(sigma, R, dim)``.
+with ``laplace_jump(sigma, R, dim)``; for a bubble in a periodic box of liquid,
+``far_pressure`` with ``−laplace_jump``.
 """
 from __future__ import annotations
 
@@ -60,6 +61,59 @@ def centre_pressure(x, p, radius_fraction=0.5, *, radius=None):
                          "increase radius_fraction")
     ps = p[sel]
     return CentrePressure(float(ps.mean()), float(ps.std(ddof=1) / np.sqrt(n)), n, float(R))
+
+
+def hole_centre(x, period):
+    """Centre of the hole that liquid particles ``x`` leave in a periodic box [m].
+
+    The liquid fills the box minus the hole, so its first Fourier mode on each axis is
+    minus the hole's: the hole's centre is the liquid's circular mean shifted by half a
+    period (exact for any hole shape that is symmetric about its centre).
+
+    Parameters
+    ----------
+    x : (N, d) array [m];  period : float [m], the box side (all axes periodic)
+    """
+    x = _check_positions(x, min_rows=2)
+    L = float(_check_positive(period, "period"))
+    a = 2.0 * np.pi * x / L
+    s, c = np.sin(a).sum(axis=0), np.cos(a).sum(axis=0)
+    if np.any(np.hypot(s, c) < 1e-9 * x.shape[0]):
+        raise ValueError("the liquid is uniform along an axis: no hole to locate")
+    return (np.arctan2(s, c) / (2.0 * np.pi) * L + 0.5 * L + 0.5 * L) % L - 0.5 * L
+
+
+def far_pressure(x, p, period, radius, margin):
+    """Mean pressure of the liquid farther than ``radius`` + ``margin`` from the hole [Pa].
+
+    The bubble counterpart of :func:`centre_pressure`: the hole centre from
+    :func:`hole_centre`, distances by the minimum image.  Returns :class:`CentrePressure`
+    (``radius`` is the hole radius passed in).
+
+    Parameters
+    ----------
+    x : (N, d) array [m];  p : (N,) array [Pa];  period : float [m]
+    radius : float [m], the hole's radius;  margin : float [m], ≥ 0 (4h keeps the
+        particles whose kernel touches the surface, and their neighbours', out)
+    """
+    x = _check_positions(x, min_rows=2)
+    p = _check_finite(p, "p")
+    if p.shape != (x.shape[0],):
+        raise ValueError(f"p must have shape ({x.shape[0]},), got {p.shape}")
+    L = float(_check_positive(period, "period"))
+    R = float(_check_positive(radius, "radius"))
+    m = float(_check_finite(margin, "margin"))
+    if m < 0:
+        raise ValueError(f"margin must be >= 0, got {margin!r}")
+    d = x - hole_centre(x, L)
+    d -= L * np.round(d / L)
+    sel = np.sum(d * d, axis=1) > (R + m) ** 2
+    n = int(np.count_nonzero(sel))
+    if n < 2:
+        raise ValueError(f"only {n} particle(s) farther than {R + m} from the hole: "
+                         "enlarge the box or the margin")
+    ps = p[sel]
+    return CentrePressure(float(ps.mean()), float(ps.std(ddof=1) / np.sqrt(n)), n, R)
 
 
 def laplace_jump(sigma, R, dim):

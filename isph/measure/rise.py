@@ -19,6 +19,14 @@ reservoir surface far from the plates):
 
 The paper's Table 1 does not say which height it lists.
 
+The meniscus (:func:`meniscus_fit`).  At rest the meniscus is a circular arc whose
+curvature k balances the hydrostatic suction at its bottom, σ k = ρ g h_b, and which
+meets the plates at θ, k = 2 cos θ / w.  A circle fitted to the strip tops therefore
+splits a height error into its two causes: the apparent angle θ_m = arccos(k w/2) (the
+wetting) and the tension σ_m = ρ g h_b / k that the meniscus actually exerts (the
+surface tension at this curvature), with h_b / h_Jurin = (σ_m/σ)(cos θ_m / cos θ)
+exactly.
+
 The outer level.  Liquid wets the plates' outer faces too, so the reservoir surface
 beside the plates is an outer meniscus that decays as exp(−d/l_c) with the distance d
 from each outer face (l_c = √(σ/ρg)); in a periodic box of 10 l_c the mean surface
@@ -163,6 +171,66 @@ def outer_level_fit(xs, top, face_lo, face_hi, period, capillary_length, *, min_
     return {"level": float(coef[0]), "amplitude": float(coef[1]),
             "residual_std": float(res.std()), "n_strips": int(np.count_nonzero(use)),
             "min_distance": dmin}
+
+
+def meniscus_fit(xs, top, slot_x0, slot_x1, dx, margin=1.0):
+    """Circular arc through the meniscus strip tops, centre on the slot axis.
+
+    Fits y = y₀ + (1 − √(1 − k² u²))/k, u = x − (x₀ + x₁)/2, to the strip tops inside
+    the slot farther than ``margin``·Δx from both plates (the strips at the plates hold
+    the contact line's own structure), by least squares in (y₀, k).  k > 0 is a concave
+    (wetting) meniscus, k < 0 a convex one; |k| < 2/w, so that the arc spans the slot.
+
+    Parameters
+    ----------
+    xs, top : (n,) arrays [m], strip centres and liquid tops (as from the strip scan of
+        :func:`rise_height`; any strips, those outside the slot are ignored)
+    slot_x0, slot_x1 : float [m], the plates' inner faces;  dx : float [m]
+    margin : float ≥ 0, strips to leave out next to each plate [Δx]
+
+    Returns
+    -------
+    dict: ``bottom`` y₀ [m] (absolute), ``curvature`` k [1/m], ``radius`` 1/k [m]
+    (signed; inf for a flat meniscus), ``theta_deg`` arccos(k w/2) [deg], ``rms`` of the
+    residuals [m], ``n`` strips fitted.
+    """
+    from scipy.optimize import least_squares
+
+    xs = np.asarray(_check_finite(xs, "xs"), dtype=float).ravel()
+    top = np.asarray(_check_finite(top, "top"), dtype=float).ravel()
+    if xs.shape != top.shape:
+        raise ValueError(f"xs and top must have the same length, got {xs.size} and {top.size}")
+    x0 = float(_check_finite(slot_x0, "slot_x0"))
+    x1 = float(_check_finite(slot_x1, "slot_x1"))
+    dx = float(_check_positive(dx, "dx"))
+    m = float(_check_finite(margin, "margin"))
+    if m < 0:
+        raise ValueError(f"margin must be >= 0, got {margin!r}")
+    w = x1 - x0
+    if not w > 0:
+        raise ValueError(f"slot_x1 must be greater than slot_x0, got width {w}")
+    u = xs - 0.5 * (x0 + x1)
+    sel = np.abs(u) < 0.5 * w - m * dx
+    if np.count_nonzero(sel) < 4:
+        raise ValueError(f"only {np.count_nonzero(sel)} strip(s) inside the slot {m} dx clear "
+                         "of the plates: need 4 to fit a meniscus")
+    u, y = u[sel], top[sel]
+    base = float(y.min())  # fit the depth below the contact line, not the absolute height
+    y = y - base
+    kmax = 2.0 / w * (1.0 - 1e-9)
+
+    def arc(q):
+        y0, k = q
+        ku2 = (k * u) ** 2
+        # (1 − √(1 − k²u²))/k = k u² / (1 + √(1 − k²u²)): smooth through k = 0
+        return y0 + k * u * u / (1.0 + np.sqrt(np.maximum(1.0 - ku2, 0.0))) - y
+
+    sol = least_squares(arc, [0.0, 0.0], bounds=([-np.inf, -kmax], [np.inf, kmax]),
+                        x_scale=[dx, 1.0 / w], ftol=1e-12, xtol=1e-12, gtol=1e-12)
+    y0, k = float(sol.x[0]) + base, float(sol.x[1])
+    return {"bottom": y0, "curvature": k, "radius": 1.0 / k if k != 0 else float("inf"),
+            "theta_deg": float(np.degrees(np.arccos(np.clip(0.5 * k * w, -1.0, 1.0)))),
+            "rms": float(np.sqrt(np.mean(sol.fun ** 2))), "n": int(u.size)}
 
 
 def rise_height(x_liquid, slot_x0, slot_x1, dx, outside=None, *, centre_halfwidth=1.5,

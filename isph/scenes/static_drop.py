@@ -22,6 +22,14 @@ bulk pressure must be exactly p_ISPH − p_o = −P_v (Δp = 0), and the mechani
 tension of the configuration can be summed directly from the pair forces
 (``isph measure laplace`` reports it for slabs).
 
+Bubble (``geometry.shape: bubble``): the concave counterpart of the drop, the shape of a
+meniscus.  A periodic square/cube of side ``geometry.box`` filled with the lattice, with a
+square/cube hole of side L at its centre; the hole relaxes to a circle/sphere and the
+liquid's pressure settles at p_o − σ/R (2D) / p_o − 2σ/R (3D), R the radius of the
+equal-area / equal-volume hole.  Drop and bubble of the same R carry the same virial
+pressure, so their jumps differ only by what the curvature does to the surface tension
+of the pairwise force (``isph measure laplace`` → ``sigma_implied``).
+
 Units: arbitrary and consistent (ρ = 1, σ = 1 by default).
 """
 import numpy as np
@@ -38,8 +46,12 @@ DIMS = (2, 3)
 PARAMS = {
     "geometry.side": Param(1.6, "float", "m", "side L of the initial square (2D) / cube (3D); "
                            "slab: thickness and x-period", lo=0, lo_open=True),
-    "geometry.shape": Param("square", "choice", "-", "square (square/cube → circle/sphere) or slab "
-                            "(flat layer periodic in x; 2D and 3D)", choices=("square", "slab")),
+    "geometry.shape": Param("square", "choice", "-", "square (square/cube → circle/sphere), slab "
+                            "(flat layer periodic in x; 2D and 3D) or bubble (square/cube hole "
+                            "of side L in a periodic box of liquid)",
+                            choices=("square", "slab", "bubble")),
+    "geometry.box": Param(0.0, "float", "m", "bubble only: side of the periodic box "
+                          "(0: L + 16h, so that liquid lies ≥ 4h from the relaxed hole)", lo=0),
 }
 DEFAULTS = {
     "dim": 2, "fluid.rho": 1.0, "fluid.sigma": 1.0, "fluid.mu": 0.05,
@@ -51,6 +63,9 @@ DEFAULTS = {
 def check(values):
     if values["fluid.sigma"] <= 0:
         raise ConfigError("config key 'fluid.sigma' must be > 0 for a static drop")
+    if values["geometry.box"] and values["geometry.shape"] != "bubble":
+        raise ConfigError("config key 'geometry.box' applies to geometry.shape: bubble only, "
+                          f"not {values['geometry.shape']!r}")
 
 
 def build(cfg, der):
@@ -69,12 +84,45 @@ def build(cfg, der):
                   [True] * (dim - 1) + [False], dim)
         return Setup(x, np.zeros_like(x), kind, box, info={"R": np.inf, "dp": 0.0,
                                                           "p_centre": 0.0, "period": Lp})
+    if cfg["geometry.shape"] == "bubble":
+        return _bubble(cfg, der, dim, L)
     box = Box([-B] * dim, [B] * dim, [False] * dim, dim)
     R = float(equivalent_radius(len(x), der.dx, dim))
     return Setup(x, np.zeros_like(x), kind, box, info={"R": R, **exact(R, der.sigma, dim)})
 
 
+def _bubble(cfg, der, dim, L):
+    side = cfg["geometry.box"] or L + 16.0 * der.h
+    n = int(np.floor(side / der.dx + 1e-9))
+    Lp = n * der.dx  # period = the lattice's extent, so the images tile exactly
+    if L <= 2.0 * der.dx:
+        raise ConfigError(f"config key 'geometry.side': a bubble of side {L} must span more than "
+                          f"2 dx = {2.0 * der.dx}")
+    if Lp - L < 8.0 * der.h:
+        raise ConfigError(f"config key 'geometry.box': the box {Lp} must exceed the hole "
+                          f"(geometry.side = {L}) by 8h = {8.0 * der.h}")
+    x = lattice([-0.5 * Lp] * dim, [0.5 * Lp] * dim, der.dx)
+    x = x[np.any(np.abs(x) > 0.5 * L, axis=1)]
+    kind = np.full(len(x), FLUID, dtype=np.int8)
+    box = Box([-0.5 * Lp] * dim, [0.5 * Lp] * dim, [True] * dim, dim)
+    R = float(bubble_radius(len(x), der.dx, dim, Lp))
+    return Setup(x, np.zeros_like(x), kind, box,
+                 info={"R": R, "period": Lp, **exact(-R, der.sigma, dim)})
+
+
+def bubble_radius(n_liquid, dx, dim, period):
+    """Radius [m] of the circle / sphere with the area / volume of a periodic box of side
+    ``period`` that ``n_liquid`` particles of volume Δx^d leave empty."""
+    hole = period**dim - n_liquid * dx**dim
+    if not hole > 0:
+        raise ValueError(f"{n_liquid} particles of spacing {dx} fill the box of side {period}: "
+                         "no bubble")
+    return float(np.sqrt(hole / np.pi) if dim == 2 else np.cbrt(3.0 * hole / (4.0 * np.pi)))
+
+
 def exact(R, sigma, dim, p_o=0.0):
-    """Young–Laplace reference: centre pressure p_o + σ/R (2D) or p_o + 2σ/R (3D) [Pa]."""
-    dp = float(laplace_jump(sigma, R, dim))
+    """Young–Laplace reference: centre pressure p_o + σ/R (2D) or p_o + 2σ/R (3D) [Pa].
+
+    A negative R is a bubble: the liquid's pressure p_o − σ/|R| (2D), p_o − 2σ/|R| (3D)."""
+    dp = float(np.sign(R) * laplace_jump(sigma, abs(R), dim))
     return {"dp": dp, "p_centre": p_o + dp}
