@@ -148,6 +148,9 @@ CORE: dict[str, Param] = {
                                 "the strength ratio s_ls/s_ll whose relaxed sessile drop meets "
                                 "the wall at θ macroscopically (circle fit), interpolated in "
                                 "the table of isph/wetting.py", choices=("eq24", "calibrated")),
+    "wall.slip": Param("no_slip", "choice", "-", "viscous condition on wall particles: no_slip "
+                       "(Morris viscosity against walls at rest, the paper) or free_slip (no "
+                       "viscous term with wall particles)", choices=("no_slip", "free_slip")),
     "wall.strength_ratio": Param(None, "float", "-", "s_ls/s_ll set directly (overrides "
                                  "wall.contact_angle_deg; used by the wetting calibration)",
                                  lo=0, hi=2.0, lo_open=True, nullable=True),

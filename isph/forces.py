@@ -54,7 +54,7 @@ from . import kernels
 from . import _numba
 from ._numba import dual, njit, prange
 from .capillary import Q_CUTOFF
-from .kinds import FLUID, SOLID
+from .kinds import FLUID, SOLID, WALL
 from .neighbors import min_image
 
 CHUNKS = 4  # accumulation buffers for problems big enough to run in parallel
@@ -105,7 +105,7 @@ def _chunks(nnz):
 
 def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu, eps2,
                       s_ll, s_ls, g, out, buf, fdef, Lm, det_min, bound, ksum_full, fill_lo,
-                      fill_hi):
+                      fill_hi, wall_visc):
     """out[i] = a*_i for fluid i; out[i] = force on SOLID particle i (N); else 0.
     buf: (chunks, N, 3) scratch, (chunks, N, 10) when Lm or the fill weight is asked for.
     fdef: (nf, 3) — the wetting deficit of fluid i, the pair acceleration that the wall
@@ -115,7 +115,8 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
     weight); or (1, 3), not written.  Lm: (nf, 3, 3) — the bounded renormalisation of
     fluid i (:func:`renormalisation`) from the same pass (M and the kernel sum are
     symmetric pair terms, so the half-pair loop adds them to both rows); or (1, 3, 3),
-    not written."""
+    not written.  wall_visc: factor on the viscous term of pairs with WALL particles
+    (1 no-slip, 0 free-slip walls)."""
     n, d = x.shape
     nchunk = buf.shape[0]
     width = buf.shape[2]
@@ -163,6 +164,8 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
                 r = math.sqrt(r2)
                 fr = kernels.dw_over_r(r, h, d)
                 visc = cv * r2 * fr / (r2 + eps2)
+                if kj == WALL:
+                    visc *= wall_visc
                 s = s_ll if kj == FLUID else s_ls
                 pf = 0.0
                 if s != 0.0 and r > 0.0:
@@ -264,13 +267,14 @@ _NONPRESSURE = dual(_nonpressure_impl)
 
 def _nonpressure(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu, eps2,
                  s_ll, s_ls, g, out, fdef=None, Lm=None, ksum_full=0.0, fill=DEFICIT_FILL,
-                 det_min=0.05, bound=True):
+                 det_min=0.05, bound=True, wall_slip=False):
     """Non-pressure accelerations (see module docstring) into ``out`` (N, d); with
     ``fdef`` (nf, 3) also each fluid particle's wetting deficit, weighted by its kernel
     fill if ``ksum_full`` > 0 (the full lattice's kernel sum; :func:`deficit_fill_weight`);
     with ``Lm`` (nf, 3, 3) also the bounded renormalisation of each fluid particle
     (:func:`renormalisation` with ``det_min``, ``bound``), in the same pair loop
-    (:func:`_nonpressure_impl`)."""
+    (:func:`_nonpressure_impl`).  ``wall_slip``: drop the viscous term of the pairs with
+    wall particles (free-slip walls; default no-slip, the wall particles at rest)."""
     nnz = indptr[nf]
     if fdef is None:
         fdef = _NO_DEFICIT
@@ -288,7 +292,7 @@ def _nonpressure(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu, e
     buf = np.empty((_chunks(nnz), x.shape[0], width))
     _NONPRESSURE(nnz // 2, x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu,
                  eps2, s_ll, s_ls, g, out, buf, fdef, Lm, float(det_min), bool(bound),
-                 float(ksum_full), float(lo), float(hi))
+                 float(ksum_full), float(lo), float(hi), 0.0 if wall_slip else 1.0)
 
 
 _NO_DEFICIT = np.zeros((1, 3))  # (1, 3): "not asked for" (never written)

@@ -199,6 +199,24 @@ def test_calibrated_wetting_gives_the_macroscopic_angle_at_another_resolution(tm
     assert abs(r["angle_capfit_late_mean"] - theta) < 3.0
 
 
+@pytest.mark.parametrize("theta0", [35.0, 140.0])
+def test_calibrated_wetting_has_no_contact_angle_hysteresis(tmp_path, theta0):
+    """The same 60° drop started as a flat (35°, it must recede) or a tall (140°, it must
+    advance) cap of the semicircle's area ends within 3° of 60° too: the wall does not pin
+    the contact line (hysteresis would leave the receding drop below 60° and the
+    advancing one above).  Measured 60.9° (from 35°) and 59.0° (from 140°) against 59.5°
+    from the semicircle; with numerics.shifting 0.5: 59.3° / 59.1°."""
+    p = _run(tmp_path, f"hyst{theta0:g}", {"scene": "sessile_drop",
+                                            "wall": {"contact_angle_deg": 60.0,
+                                                     "wetting_model": "calibrated"},
+                                            "geometry": {"initial_angle_deg": theta0}},
+             **{"numerics.dx": 0.1, "numerics.h_ratio": 3.0, "numerics.t_end": 8.0,
+                "output.every": 0.2, "numerics.pressure_gradient": "renormalised"})
+    r = METRICS["contact_angle"](p)
+    assert not r["detached"]
+    assert abs(r["angle_capfit_late_mean"] - 60.0) < 3.0
+
+
 # 3D: the table's rows are hemispheres at R₀/Δx = 10 (h/Δx 3, t = 8, wall 5 R₀); here at
 # R₀/Δx = 8 (1,088 particles, ≈ 20 s each).  Eq. 24 at this size: 60° reads 94.6° (cap fit).
 

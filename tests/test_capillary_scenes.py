@@ -132,6 +132,28 @@ def test_static_drop_bubble(dim):
     assert s.box.lengths[0] == pytest.approx(8.0)
 
 
+@pytest.mark.parametrize("theta0", [35.0, 140.0])
+def test_sessile_initial_cap_angle(theta0):
+    """geometry.initial_angle_deg: a cap meeting the wall at θ₀ with the semicircle's
+    area (to the lattice's resolution), on a wall wide enough for it."""
+    R0, dx = 1.0, 0.05
+    cfg, der, s = _build({"scene": "sessile_drop", "geometry": {"initial_angle_deg": theta0}},
+                         **{"numerics.dx": dx, "numerics.h_ratio": 3.0})
+    f = s.kind == FLUID
+    assert np.count_nonzero(f) * dx * dx == pytest.approx(0.5 * math.pi * R0 ** 2, rel=0.03)
+    cap = sessile_drop.exact(0.5 * math.pi * R0 ** 2, theta0, 2)
+    widest = cap["base"] if theta0 <= 90.0 else cap["radius"]   # past 90° the equator
+    assert s.x[f, 0].max() == pytest.approx(widest, abs=dx)
+    assert s.x[f, 1].max() == pytest.approx(cap["height"], abs=dx)
+    base = s.x[f & (s.x[:, 1] < dx), 0].max()                    # the row on the wall
+    assert base == pytest.approx(cap["base"], abs=dx)
+    assert s.x[~f, 0].max() > widest + 2 * der.h
+    with pytest.raises(config.ConfigError, match="initial_angle_deg"):
+        _build({"scene": "sessile_drop", "geometry": {"initial_angle_deg": 200.0}})
+    with pytest.raises(config.ConfigError, match="initial_angle_deg"):
+        _build({"scene": "sessile_drop", "geometry": {"initial_angle_deg": 40.0, "shape": "film"}})
+
+
 def test_static_drop_bubble_bad_input():
     with pytest.raises(config.ConfigError, match="geometry.box"):
         _build({"scene": "static_drop", "geometry": {"box": 5.0}}, **{"numerics.dx": 0.1})

@@ -122,7 +122,8 @@ def _fr(r, h, d):
     return np.array([kernels.dw_over_r(a, h, d) for a in r])
 
 
-def _ref_nonpressure(x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, eps2, s_ll, s_ls, g):
+def _ref_nonpressure(x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, eps2, s_ll, s_ls, g,
+                     wall_visc=1.0):
     n, d = x.shape
     out = np.zeros_like(x)
     for i in range(n):
@@ -133,6 +134,7 @@ def _ref_nonpressure(x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, eps2, s_ll, s
         js, r, rn = js[keep], r[keep], rn[keep]
         fr = _fr(rn, h, d)
         visc = V * (2 * mu / rho) * rn ** 2 * fr / (rn ** 2 + eps2)
+        visc = np.where(kind[js] == WALL, wall_visc * visc, visc)
         s = np.where((kind[i] == FLUID) & (kind[js] == FLUID), s_ll, s_ls)
         pf = np.array([capillary.pair_force(a, h, b) for a, b in zip(rn, s)]) / (m * rn)
         acc = (visc[:, None] * (v[i] - v[js]) + pf[:, None] * r).sum(0)
@@ -178,6 +180,30 @@ def _ref_pressure_acc(x, p, kind, nf, ip, ind, L, h, m, rho, p_o, gw, fdef=None)
 
 
 @pytest.mark.parametrize("dim", [2, 3])
+def test_free_slip_walls_drop_only_the_wall_viscous_term(dim):
+    """wall.slip: free_slip — the viscous term of fluid–wall pairs goes, nothing else:
+    the kernel matches the row reference with a zero wall viscosity, and differs from
+    the no-slip one only in rows with wall neighbours."""
+    x, v, kind, nf, ip, ind, L, h, dx, _ = _scene(dim, False)
+    V, rho, mu = dx ** dim, 1000.0, 0.3
+    m = rho * V
+    g = np.array([0.0] * (dim - 1) + [-9.81])
+    args = (x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, (0.01 * h) ** 2, 0.7, 0.4, g)
+    ref_free = _ref_nonpressure(*args, wall_visc=0.0)
+    ref_noslip = _ref_nonpressure(*args)
+    free = np.empty_like(x)
+    forces._nonpressure(*args, free, wall_slip=True)
+    noslip = np.empty_like(x)
+    forces._nonpressure(*args, noslip)
+    assert np.abs(free - ref_free).max() < 1e-12 * np.abs(ref_free).max()
+    assert np.abs(noslip - ref_noslip).max() < 1e-12 * np.abs(ref_noslip).max()
+    touches = np.array([np.any(kind[ind[ip[i]:ip[i + 1]]] == WALL) for i in range(nf)])
+    differ = np.any(free[:nf] != noslip[:nf], axis=1)
+    assert touches.any() and np.array_equal(differ, touches)
+    assert np.array_equal(free[nf:], noslip[nf:])   # solids: fluid pairs only, unchanged
+
+
+@pytest.mark.parametrize("dim", [2, 3])
 @pytest.mark.parametrize("periodic", [False, True])
 def test_symmetric_force_kernels_match_row_references(dim, periodic):
     x, v, kind, nf, ip, ind, L, h, dx, gw = _scene(dim, periodic)
@@ -210,7 +236,7 @@ def test_symmetric_force_kernels_match_row_references(dim, periodic):
             fdef = np.full((nf, 3), np.nan)
             forces._NONPRESSURE[variant](x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, eps2,
                                          s_ll, s_ls, g, out, buf, fdef, forces._NO_RENORM,
-                                         0.05, True, 0.0, 0.85, 0.95)
+                                         0.05, True, 0.0, 0.85, 0.95, 1.0)
             assert np.abs(out - ref).max() < 1e-12 * np.abs(ref).max()
             assert np.abs(fdef[:, :dim] - refd).max() < 1e-12 * np.abs(refd).max()
             assert np.all(fdef[:, dim:] == 0.0)
@@ -221,7 +247,7 @@ def test_symmetric_force_kernels_match_row_references(dim, periodic):
             fdw = np.full((nf, 3), np.nan)
             forces._NONPRESSURE[variant](x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, eps2,
                                          s_ll, s_ls, g, out2, np.empty((nchunk, len(x), 10)),
-                                         fdw, Lf, 0.05, True, ksum, 0.85, 0.95)
+                                         fdw, Lf, 0.05, True, ksum, 0.85, 0.95, 1.0)
             assert np.array_equal(out2, out)
             assert np.abs(Lf - refL).max() < 1e-12 * np.abs(refL).max()
             assert np.abs(fdw - refw).max() < 1e-12 * np.abs(refd).max()

@@ -4,7 +4,9 @@ Geometry.  A flat wall whose top face is the plane y = 0 (2D) / z = 0 (3D), made
 ``wall_layers(h, Δx)`` rows of static wall particles at −Δx/2, −3Δx/2, … (enough to fill
 the kernel, so fluid next to the wall sees a full neighbourhood).  On it a semicircle /
 hemisphere of radius R₀ = ``geometry.radius``: the lattice points (cell centres, spacing
-Δx) with |x| < R₀ above the wall.  The wall spans |x| ≤ W/2 (and |y| ≤ W/2 in 3D),
+Δx) with |x| < R₀ above the wall (or, with ``geometry.initial_angle_deg`` θ₀ ≠ 90°, a cap
+of the same area / volume meeting the wall at θ₀: a drop that must recede or advance to
+θ, the test of contact-angle hysteresis).  The wall spans |x| ≤ W/2 (and |y| ≤ W/2 in 3D),
 W = ``geometry.wall_width``; by default W is 1.5× the equilibrium base diameter plus 4h,
 and at least 2R₀ + 4h, so a spreading drop never reaches the wall's edge.  The drop
 starts at rest, i.e. at a 90° contact angle.
@@ -42,6 +44,11 @@ PARAMS = {
                                  "centred under the drop (default: 1.5× the equilibrium base "
                                  "diameter + 4h, at least 2R₀ + 4h)", lo=0, lo_open=True,
                                  nullable=True),
+    "geometry.initial_angle_deg": Param(90.0, "float", "deg", "cap only: contact angle θ₀ of "
+                                        "the initial cap, of the semicircle's / hemisphere's "
+                                        "area / volume (90: the semicircle / hemisphere; "
+                                        "< θ the drop must recede, > θ advance: hysteresis)",
+                                        lo=0, hi=180, lo_open=True, hi_open=True),
     "geometry.shape": Param("cap", "choice", "-", "cap (the semicircle / hemisphere) or film "
                             "(a flat layer of thickness R₀ on a wall periodic in x (and y), "
                             "period W, default 2R₀ + 4h: the standoff and adhesion of a "
@@ -57,6 +64,9 @@ DEFAULTS = {
 def check(values):
     if values["fluid.sigma"] <= 0:
         raise ConfigError("config key 'fluid.sigma' must be > 0 for a sessile drop")
+    if values["geometry.initial_angle_deg"] != 90.0 and values["geometry.shape"] != "cap":
+        raise ConfigError("config key 'geometry.initial_angle_deg' applies to geometry.shape: "
+                          f"cap only, not {values['geometry.shape']!r}")
 
 
 def cap_volume(R, theta, dim):
@@ -84,13 +94,27 @@ def build(cfg, der):
     dim = cfg["dim"]
     dx, h = der.dx, der.h
     R0 = cfg["geometry.radius"]
-    x = centred_lattice(R0, dx, dim)
-    x = x[(x[:, -1] > 0) & ((x ** 2).sum(1) < R0 * R0)]
+    th0 = cfg["geometry.initial_angle_deg"]
+    if th0 == 90.0:
+        x = centred_lattice(R0, dx, dim)
+        x = x[(x[:, -1] > 0) & ((x ** 2).sum(1) < R0 * R0)]
+        start = {"base": R0, "height": R0}
+    else:
+        start = exact(cap_volume(R0, math.pi / 2, dim), th0, dim)
+        Rc, zc = start["radius"], -start["radius"] * math.cos(math.radians(th0))
+        x = centred_lattice(Rc + abs(zc), dx, dim)
+        c = np.zeros(dim)
+        c[-1] = zc
+        x = x[(x[:, -1] > 0) & (((x - c) ** 2).sum(1) < Rc * Rc)]
+        if len(x) < 2:
+            raise ConfigError(f"config key 'geometry.initial_angle_deg': a {th0}° cap of "
+                              f"radius {Rc} holds no lattice point at dx = {dx}")
     vol = len(x) * dx ** dim
     eq = exact(vol, cfg["wall.contact_angle_deg"], dim)
     W = cfg["geometry.wall_width"]
     if W is None:
-        W = max(1.5 * 2.0 * eq["base"] + 4.0 * h, 2.0 * R0 + 4.0 * h)
+        W = max(1.5 * 2.0 * eq["base"] + 4.0 * h, 2.0 * R0 + 4.0 * h,
+                2.0 * start["base"] + 4.0 * h)
     nl = wall_layers(h, dx)
     n = int(math.ceil(0.5 * W / dx))
     lo = [-n * dx] * (dim - 1) + [-nl * dx]
@@ -98,7 +122,7 @@ def build(cfg, der):
     wall = lattice(lo, hi, dx)
     xs = np.concatenate([x, wall])
     kind = np.concatenate([np.full(len(x), FLUID), np.full(len(wall), WALL)]).astype(np.int8)
-    top = max(2.0 * eq["height"], 2.0 * R0) + 4.0 * h
+    top = max(2.0 * eq["height"], 2.0 * R0, 2.0 * start["height"]) + 4.0 * h
     margin = 4.0 * h
     box = Box([-n * dx - margin] * (dim - 1) + [-nl * dx - margin],
               [n * dx + margin] * (dim - 1) + [top + margin], [False] * dim, dim)
