@@ -258,6 +258,12 @@ capillary_rise:                # Table 1: rise in a 2D slot, theta = 30 deg
          wall.wetting_model: calibrated, numerics.density_relaxation: 0.05}
       - {<<: *rise_isph, name: w0.75mm_cal, geometry.width: 0.75e-3, initial.column_height: 3.2e-3}
       - {<<: *rise_isph, name: w1.00mm_cal, geometry.width: 1.0e-3, initial.column_height: 2.45e-3}
+      # the same column started 11 % above Jurin: a column that stops where it arrives
+      # (contact-angle hysteresis) reads differently from the two sides.  At this dx both
+      # starts settle together (-35 / -34 % at 0.15 s, session 12); at dx 0.0625 mm they
+      # do not (README)
+      - {<<: *rise_isph, name: w0.50mm_cal_above, geometry.width: 0.5e-3,
+         initial.column_height: 5.6e-3}
   paper:                       # the paper: dx = 0.03125 mm, h/dx = 3.5, flat start
     set: {numerics.dx: 3.125e-5, numerics.h_ratio: 3.5, numerics.t_end: 0.3}
     cases:

@@ -410,10 +410,21 @@ def fig8_angle_time(df, records, angles=(30, 60)):
 PAPER_TABLE1 = {0.50: (5.01, 5.12), 0.75: (2.78, 2.95), 1.00: (1.56, 1.31)}  # mm
 
 
+def _float(v):
+    """float(v), NaN for None / missing / non-numbers."""
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return math.nan
+
+
 def table1(df):
     """Table 1 rows: width, analytic (Jurin: meniscus bottom, mean column), SPH here
-    (bottom, mean surface height, area height and the slot's particles per Δx²), and the
-    paper's analytic and SPH values; heights in mm."""
+    (bottom, mean surface height, area height and the slot's particles per Δx²), the
+    column's start height and whether it started above or below Jurin's mean height
+    (a column that stops where it arrives — contact-angle hysteresis — reads differently
+    from the two sides), the meniscus fit's angle and tension ratio, and the paper's
+    analytic and SPH values; heights in mm."""
     import pandas as pd
     rows = []
     for _, r in df.sort_values("geometry.width").iterrows():
@@ -425,7 +436,11 @@ def table1(df):
         def mm(key):
             v = r.get(key)
             return 1e3 * float(v) if v is not None and np.isfinite(v) else math.nan
+        start = mm("initial.column_height")
+        start = 0.0 if math.isnan(start) else start  # the scene's default: a flat start
         rows.append({"width_mm": w_mm, "wetting_model": model,
+                     "start_mm": start,
+                     "start": "above" if start > mm("rise.jurin_mean") else "below",
                      "jurin_bottom_mm": mm("rise.jurin_bottom"),
                      "jurin_mean_mm": mm("rise.jurin_mean"),
                      "sph_bottom_mm": mm("rise.height_bottom"),
@@ -434,6 +449,8 @@ def table1(df):
                      "error_bottom": r.get("rise.error_bottom", math.nan),
                      "sph_area_mm": mm("rise.height_area"),
                      "slot_fill": r.get("rise.slot_fill", math.nan),
+                     "meniscus_theta_deg": _float(r.get("rise.meniscus_theta_deg")),
+                     "sigma_meniscus_ratio": _float(r.get("rise.sigma_meniscus_ratio")),
                      "paper_analytic_mm": paper[0], "paper_sph_mm": paper[1],
                      "status": r["status"], "wall_s": r.get("wall_s", math.nan)})
     return pd.DataFrame(rows)
@@ -452,14 +469,20 @@ def fig_table1(t1):
     ax.plot(first["width_mm"], first["jurin_mean_mm"], "k:", marker=".",
             label="Jurin + meniscus (mean)")
     models = t1["wetting_model"] if "wetting_model" in t1 else ["eq24"] * len(t1)
+    side = t1["start"] if "start" in t1 else ["below"] * len(t1)
     for k, m in enumerate(dict.fromkeys(models)):
-        sel = t1[np.asarray(models) == m]
-        tag = {"eq24": "Eq. 24 wall (paper)",
-               "calibrated": "calibrated wall, renormalised"}.get(m, m)
-        ax.plot(sel["width_mm"], sel["sph_bottom_mm"], "o", color=f"C{2 * k}",
-                label=f"isph, {tag}: bottom")
-        ax.plot(sel["width_mm"], sel["sph_mean_mm"], "s", mfc="none", color=f"C{2 * k}",
-                label=f"isph, {tag}: mean")
+        for s in ("below", "above"):
+            sel = t1[(np.asarray(models) == m) & (np.asarray(side) == s)]
+            if not len(sel):
+                continue
+            tag = {"eq24": "Eq. 24 wall (paper)",
+                   "calibrated": "calibrated wall, renormalised"}.get(m, m)
+            tag += ", from above" if s == "above" else ""
+            ax.plot(sel["width_mm"], sel["sph_bottom_mm"], "o" if s == "below" else "D",
+                    color=f"C{2 * k}" if s == "below" else f"C{5 + k}", label=f"isph, {tag}: bottom")
+            ax.plot(sel["width_mm"], sel["sph_mean_mm"], "s" if s == "below" else "d",
+                    mfc="none", color=f"C{2 * k}" if s == "below" else f"C{5 + k}",
+                    label=f"isph, {tag}: mean")
     ax.plot(first["width_mm"], first["paper_sph_mm"], "^", color="C3", mfc="none",
             label="paper SPH")
     ax.plot(first["width_mm"], first["paper_analytic_mm"], "v", color="0.4", mfc="none",

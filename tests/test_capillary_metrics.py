@@ -239,8 +239,8 @@ def test_rise_metric_on_a_flat_column(tmp_path):
     assert r["error"] == pytest.approx(2e-3 / r["jurin_mean"] - 1)
     assert r["paper_analytic"] == pytest.approx(5.01e-3)
     assert r["paper_sph"] == pytest.approx(5.12e-3)
-    assert r["meniscus_theta_deg"] == pytest.approx(90.0, abs=1e-6)   # flat: no curvature,
-    assert r["sigma_meniscus"] is None                                # so no tension to read
+    # 8 strips across the slot: too few to fit a meniscus (MENISCUS_MIN_STRIPS)
+    assert r["meniscus_theta_deg"] is None and r["sigma_meniscus"] is None
 
 
 def test_rise_metric_splits_a_meniscus_into_angle_and_tension(tmp_path):

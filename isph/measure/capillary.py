@@ -30,6 +30,9 @@ from . import rise as _rise
 from .core import measure_status
 
 LATE_FRACTION = 0.75
+# Narrowest slot [Δx] whose meniscus is fitted: a 30° arc across 12 Δx is 3.5 Δx deep; at
+# 8 Δx (2.3 Δx deep) the fit read 51–93° for the margins 0–2 (Δx 0.0625 mm, w 0.5 mm)
+MENISCUS_MIN_STRIPS = 12
 
 # Paper Table 1 (2D capillary rise, θ = 30°, Δx = 0.03125 mm, h/Δx = 3.5): width [mm] →
 # (analytical, SPH) heights [mm].  The paper does not say which height it lists.
@@ -405,8 +408,8 @@ def measure_rise(path, max_frames=60):
         (:func:`~isph.measure.rise.meniscus_fit`): apparent contact angle [deg], radius
         [m], and the tension σ_m = ρ g h_b / k the meniscus exerts [N/m] and σ_m/σ, h_b
         the fitted bottom above the late mean outer level, so that error_bottom ≈
-        (σ_m/σ)(cos θ_m/cos θ) − 1 for the late frames (None where the slot holds fewer
-        than 6 strips; σ_m None for a flat meniscus)
+        (σ_m/σ)(cos θ_m/cos θ) − 1 for the late frames (None where the slot is narrower
+        than ``MENISCUS_MIN_STRIPS`` = 12 Δx; σ_m None for a flat meniscus)
     meniscus_theta_range_deg : (min, max) of θ_m over margins of 0, 1, 2 Δx (the fit's
         sensitivity to the strips next to the plates)
     """
@@ -477,7 +480,7 @@ def _meniscus(frames, t_late, hs, series, w, L, der, g):
         tops.append(dict(zip(np.round(xs[ins] / der.dx, 3), top[ins])))
         levels.append(h["outer_level"])
     common = sorted(set.intersection(*(set(t) for t in tops))) if tops else []
-    if len(common) < 6:
+    if len(common) < MENISCUS_MIN_STRIPS:
         return none
     xs = np.array(common) * der.dx
     top = np.array([[t[k] for k in common] for t in tops]).mean(axis=0)
