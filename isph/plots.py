@@ -459,7 +459,7 @@ def table1(df):
 def fig_table1(t1):
     """Rise height against slot width: Jurin's law, this run's SPH heights and the
     paper's Table 1 values."""
-    fig, ax = plt.subplots(figsize=(4.2, 3.2))
+    fig, ax = plt.subplots(figsize=(7.2, 3.4))
     w = t1["width_mm"].to_numpy()
     if len(w) and np.isfinite(t1["jurin_bottom_mm"]).any():
         k = np.nanmean(t1["jurin_bottom_mm"] * t1["width_mm"])
@@ -490,7 +490,7 @@ def fig_table1(t1):
     ax.set_xlabel("slot width [mm]")
     ax.set_ylabel("rise height [mm]")
     ax.set_title("Capillary rise, θ = 30° (Table 1)")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
     fig.tight_layout()
     return fig
 
