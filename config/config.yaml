@@ -270,6 +270,12 @@ capillary_rise:                # Table 1: rise in a 2D slot, theta = 30 deg
       - {name: w0.50mm, geometry.width: 0.5e-3}
       - {name: w0.75mm, geometry.width: 0.75e-3}
       - {name: w1.00mm, geometry.width: 1.0e-3}
+      # beside it, the calibrated column bracketed from below and above at water's
+      # viscosity (at mu 0.005 a column stops wherever it arrives; README, session 12)
+      - {<<: *rise_isph, name: w0.50mm_cal_mu1_below, geometry.width: 0.5e-3,
+         initial.column_height: 4.6e-3, fluid.mu: 0.001, numerics.shifting: 0.5}
+      - {<<: *rise_isph, name: w0.50mm_cal_mu1_above, geometry.width: 0.5e-3,
+         initial.column_height: 5.4e-3, fluid.mu: 0.001, numerics.shifting: 0.5}
     threads: 8
     mem_mb: 8000
     runtime: 1440

@@ -26,6 +26,11 @@
 #   in the column (close pairs 36 -> 5 a frame at dx 0.0625 mm; README).
 # numerics.density_relaxation: the slot packs its liquid 5-7 % denser than one particle
 #   per dx^2 (slot_fill), which makes the column heavier; 0.05 takes that out.
+# fluid.mu: with 0.005 Pa s the column stops wherever it arrives (session 12, dx
+#   0.0625 mm, w 0.5 mm, calibrated, alpha 0.05, shifting 0.5: started at 3.8 / 4.6 /
+#   5.4 mm it ends at -16.9 / -10.0 / -2.4 %), so the heights quoted above are
+#   start-dependent, not equilibria; with 0.001 Pa s (water) both starts meet (-21.3 /
+#   -23.3 % at 0.2 s).  Bracket a height by starting above and below Jurin (README).
 #
 # Reference: Jurin h_b = 2 sigma cos(theta)/(rho g w) (meniscus bottom) and, with the
 # meniscus correction, the mean column height h_b + A_men/w (isph/measure/rise.py).
@@ -39,7 +44,7 @@ numerics:
 fluid:
   rho: 1000.0        # kg/m^3
   sigma: 0.01419     # N/m  -> l_c = 1.2026 mm
-  mu: 0.005          # Pa s: damps the column's oscillation (static height independent of mu)
+  mu: 0.005          # Pa s: damps the column's oscillation, but arrests it (see fluid.mu above)
 gravity: [0.0, -9.81]
 wall:
   contact_angle_deg: 30.0
