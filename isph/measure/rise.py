@@ -25,7 +25,9 @@ meets the plates at θ, k = 2 cos θ / w.  A circle fitted to the strip tops the
 splits a height error into its two causes: the apparent angle θ_m = arccos(k w/2) (the
 wetting) and the tension σ_m = ρ g h_b / k that the meniscus actually exerts (the
 surface tension at this curvature), with h_b / h_Jurin = (σ_m/σ)(cos θ_m / cos θ)
-exactly.
+exactly.  A meniscus that is not in Young–Laplace balance with the pressure below it —
+a column held by something else than its surface, e.g. a liquid that has jammed —
+shows it as σ_m ≠ σ.
 
 The outer level.  Liquid wets the plates' outer faces too, so the reservoir surface
 beside the plates is an outer meniscus that decays as exp(−d/l_c) with the distance d
@@ -215,7 +217,7 @@ def meniscus_fit(xs, top, slot_x0, slot_x1, dx, margin=1.0):
         raise ValueError(f"only {np.count_nonzero(sel)} strip(s) inside the slot {m} dx clear "
                          "of the plates: need 4 to fit a meniscus")
     u, y = u[sel], top[sel]
-    base = float(y.min())  # fit the depth below the contact line, not the absolute height
+    base = float(y.min())  # fit heights above the lowest top: well scaled, whatever y is
     y = y - base
     kmax = 2.0 / w * (1.0 - 1e-9)
 

@@ -26,9 +26,11 @@ Bubble (``geometry.shape: bubble``): the concave counterpart of the drop, the sh
 meniscus.  A periodic square/cube of side ``geometry.box`` filled with the lattice, with a
 square/cube hole of side L at its centre; the hole relaxes to a circle/sphere and the
 liquid's pressure settles at p_o − σ/R (2D) / p_o − 2σ/R (3D), R the radius of the
-equal-area / equal-volume hole.  Drop and bubble of the same R carry the same virial
-pressure, so their jumps differ only by what the curvature does to the surface tension
-of the pairwise force (``isph measure laplace`` → ``sigma_implied``).
+equal-area / equal-volume hole.  A drop and a bubble of the same R share any error of
+the bulk pressure (the virial pressure P_v, 10–20× the jump), so half the difference of
+their two jumps is free of it and measures the pairwise force's tension at ±1/R
+(``isph measure laplace`` → ``dp``, ``sigma_implied``).  Measured at h/Δx 3.5,
+renormalised: README.
 
 Units: arbitrary and consistent (ρ = 1, σ = 1 by default).
 """
