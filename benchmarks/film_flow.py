@@ -1,0 +1,86 @@
+"""Gravity-driven liquid film on a wall: does the pairwise-force liquid flow at all?
+
+A film of depth H = 0.5 mm on a flat wall, periodic in x (2.5 mm), free surface on top,
+the capillary-rise liquid (ρ 1000 kg/m³, σ 0.01419 N/m, μ 0.005 Pa s; h/Δx 3.5,
+renormalised pressure force, calibrated 30° wall), gravity (g_x, −9.81) m/s², from the
+lattice at rest.  Reference: Nusselt's steady film, mean velocity U_N = g_x H²/(3ν)
+(no slip at the wall face y = 0, no shear at the free surface), reached after a few
+H²/ν = 0.05 s.  The wall shear stress that drives it is τ_w = ρ g_x H (0.5 Pa per m/s²).
+
+The question is the capillary rise's (README, session 12): a column that stops wherever it
+arrives.  A film that does not flow under a wall stress τ_w has a yield stress above τ_w.
+
+    python benchmarks/film_flow.py [--out results/diagnostics/film_flow.csv]
+
+Writes one row per case: Δx, σ, g_x, τ_w [Pa], τ_w/(σ/Δx), U/U_N at t = 0.15 s and its
+mean over t ≥ 0.1 s.  About 2–3 minutes on one core.
+"""
+import argparse
+import csv
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+import h5py
+import numpy as np
+
+SCENE = os.path.join(os.path.dirname(__file__), "..", "config", "scenes",
+                     "hydrostatic_tank.yaml")
+H, RHO, MU, SIGMA = 0.5e-3, 1000.0, 0.005, 0.01419
+# (dx [m], sigma [N/m], g_x [m/s^2])
+CASES = [(6.25e-5, 0.0, 1.0),
+         (6.25e-5, SIGMA, 1.0), (6.25e-5, SIGMA, 2.0), (6.25e-5, SIGMA, 5.0),
+         (1.25e-4, SIGMA, 1.0), (3.125e-5, SIGMA, 1.0)]
+
+
+def run_case(dx, sigma, gx, path):
+    cmd = [sys.executable, "-m", "isph.cli", "run", SCENE, "-q", "-o", path,
+           "--threads", "1",
+           "--set", f"numerics.dx={dx}", "--set", "numerics.h_ratio=3.5",
+           "--set", "geometry.periodic_x=true", "--set", "geometry.width=2.5e-3",
+           "--set", f"geometry.depth={H}", "--set", f"gravity=[{gx}, -9.81]",
+           "--set", f"fluid.sigma={sigma}", "--set", f"fluid.mu={MU}",
+           "--set", "numerics.pressure_gradient=renormalised",
+           "--set", "wall.wetting_model=calibrated", "--set", "wall.contact_angle_deg=30",
+           "--set", "numerics.t_end=0.15", "--set", "output.every=0.005"]
+    out = subprocess.run(cmd, capture_output=True, text=True)
+    status = json.loads(out.stdout.strip().splitlines()[-1])["status"] if out.stdout else "error"
+    with h5py.File(path, "r") as f:
+        t, u = [], []
+        for name in sorted(f["frames"].keys()):
+            g = f["frames"][name]
+            fluid = g["kind"][:] == 0
+            t.append(float(g.attrs["t"]))
+            u.append(float(g["v"][:][fluid, 0].mean()))
+    return status, np.array(t), np.array(u)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default="results/diagnostics/film_flow.csv")
+    args = ap.parse_args(argv)
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for dx, sigma, gx in CASES:
+            status, t, u = run_case(dx, sigma, gx, os.path.join(tmp, "film.h5"))
+            un = gx * H * H / (3.0 * MU / RHO)
+            tau = RHO * gx * H
+            row = {"dx_m": dx, "sigma_N_per_m": sigma, "g_x": gx, "tau_wall_Pa": tau,
+                   "tau_over_sigma_per_dx": tau / (SIGMA / dx), "status": status,
+                   "U_over_Nusselt_last": u[-1] / un,
+                   "U_over_Nusselt_late_mean": u[t >= 0.1].mean() / un}
+            rows.append(row)
+            print(", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
+                            for k, v in row.items()), flush=True)
+    os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)
+    with open(args.out, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
