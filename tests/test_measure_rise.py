@@ -233,6 +233,11 @@ def test_meniscus_fit_ignores_strips_outside_the_slot_and_checks_input():
     wide = np.r_[xs - 20 * dx, xs, xs + 20 * dx]   # strips beyond both plates
     f = meniscus_fit(wide, np.r_[top + 1, top, top - 1], -0.5 * w, 0.5 * w, dx)
     assert f["theta_deg"] == pytest.approx(40.0, abs=1e-3)
+    assert not f["at_bound"]
+    # a U deeper than a semicircle (walls of liquid at the plates) is no arc across the slot
+    u = wide[np.abs(wide) < 0.5 * w]
+    f = meniscus_fit(u, 1e-3 + 50.0 * u ** 4 / w ** 3, -0.5 * w, 0.5 * w, dx)
+    assert f["at_bound"] and f["theta_deg"] == pytest.approx(0.0, abs=0.1)
     with pytest.raises(ValueError, match="need 4"):
         meniscus_fit(xs, top, -0.5 * w, 0.5 * w, dx, margin=4.5)
     with pytest.raises(ValueError, match="margin"):

@@ -409,7 +409,8 @@ def measure_rise(path, max_frames=60):
         [m], and the tension σ_m = ρ g h_b / k the meniscus exerts [N/m] and σ_m/σ, h_b
         the fitted bottom above the late mean outer level, so that error_bottom ≈
         (σ_m/σ)(cos θ_m/cos θ) − 1 for the late frames (None where the slot is narrower
-        than ``MENISCUS_MIN_STRIPS`` = 12 Δx; σ_m None for a flat meniscus)
+        than ``MENISCUS_MIN_STRIPS`` = 12 Δx or the tops are no arc across it; σ_m None
+        for a flat meniscus)
     meniscus_theta_range_deg : (min, max) of θ_m over margins of 0, 1, 2 Δx (the fit's
         sensitivity to the strips next to the plates)
     """
@@ -492,7 +493,7 @@ def _meniscus(frames, t_late, hs, series, w, L, der, g):
         except ValueError:
             pass
     f = fits.get(1.0)
-    if f is None:
+    if f is None or f["at_bound"]:
         return none
     sig = der.rho * g * (f["bottom"] - level) / f["curvature"] if f["curvature"] else None
     th = [v["theta_deg"] for v in fits.values()]

@@ -194,7 +194,8 @@ def meniscus_fit(xs, top, slot_x0, slot_x1, dx, margin=1.0):
     -------
     dict: ``bottom`` y₀ [m] (absolute), ``curvature`` k [1/m], ``radius`` 1/k [m]
     (signed; inf for a flat meniscus), ``theta_deg`` arccos(k w/2) [deg], ``rms`` of the
-    residuals [m], ``n`` strips fitted.
+    residuals [m], ``n`` strips fitted, ``at_bound``: |k| reached 2/w — the tops are no
+    arc that spans the slot (a moving or pinned meniscus), θ and k mean nothing then.
     """
     from scipy.optimize import least_squares
 
@@ -232,7 +233,8 @@ def meniscus_fit(xs, top, slot_x0, slot_x1, dx, margin=1.0):
     y0, k = float(sol.x[0]) + base, float(sol.x[1])
     return {"bottom": y0, "curvature": k, "radius": 1.0 / k if k != 0 else float("inf"),
             "theta_deg": float(np.degrees(np.arccos(np.clip(0.5 * k * w, -1.0, 1.0)))),
-            "rms": float(np.sqrt(np.mean(sol.fun ** 2))), "n": int(u.size)}
+            "rms": float(np.sqrt(np.mean(sol.fun ** 2))), "n": int(u.size),
+            "at_bound": bool(abs(k) >= kmax * (1.0 - 1e-6))}
 
 
 def rise_height(x_liquid, slot_x0, slot_x1, dx, outside=None, *, centre_halfwidth=1.5,
