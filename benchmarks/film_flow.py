@@ -12,8 +12,10 @@ arrives.  A film that does not flow under a wall stress τ_w has a yield stress 
 
     python benchmarks/film_flow.py [--out results/diagnostics/film_flow.csv]
 
-Writes one row per case: Δx, σ, g_x, τ_w [Pa], τ_w/(σ/Δx), U/U_N at t = 0.15 s and its
-mean over t ≥ 0.1 s.  About 2–3 minutes on one core.
+Writes one row per case: Δx, σ, g_x, τ_w [Pa], τ_w/(σ/Δx), start, U/U_N at t = 0.15 s
+and its mean over t ≥ 0.1 s.  The last case starts from the g_x = 5 film's last frame,
+put at rest (a liquid that shear has disordered), instead of the lattice.  About 4
+minutes on one core.
 """
 import argparse
 import csv
@@ -35,6 +37,44 @@ CASES = [(6.25e-5, 0.0, 1.0),
          (1.25e-4, SIGMA, 1.0), (3.125e-5, SIGMA, 1.0)]
 
 
+def _series(path):
+    with h5py.File(path, "r") as f:
+        t, u = [], []
+        for name in sorted(f["frames"].keys()):
+            g = f["frames"][name]
+            fluid = g["kind"][:] == 0
+            t.append(float(g.attrs["t"]))
+            u.append(float(g["v"][:][fluid, 0].mean()))
+    return np.array(t), np.array(u)
+
+
+def run_sheared(dx, sigma, gx, start_path, path):
+    """The film from ``start_path``'s last frame at rest (Python API: the CLI starts every
+    scene from its lattice)."""
+    from isph import config
+    from isph.integrator import Simulation, State
+    from isph.io import RunFile
+    from isph.run import build
+    over = {"numerics.dx": dx, "numerics.h_ratio": 3.5, "geometry.periodic_x": True,
+            "geometry.width": 2.5e-3, "geometry.depth": H, "gravity": [gx, -9.81],
+            "fluid.sigma": sigma, "fluid.mu": MU, "fluid.rho": RHO,
+            "numerics.pressure_gradient": "renormalised", "wall.wetting_model": "calibrated",
+            "wall.contact_angle_deg": 30.0, "numerics.t_end": 0.15, "output.every": 0.005,
+            "output.progress": False}
+    cfg = config.resolve({"scene": "hydrostatic_tank", "dim": 2}, over)
+    der, setup = build(cfg)
+    with h5py.File(start_path, "r") as f:
+        g = f["frames"][sorted(f["frames"].keys())[-1]]
+        x, kind, ids, p = g["x"][:], g["kind"][:], g["id"][:], g["p_raw"][:]
+    zero = np.zeros_like(x)
+    state = State(t=0.0, step=0, x=x, v=zero.copy(), a=zero.copy(), p=p, kind=kind, id=ids,
+                  dt=0.0, a_star_max=0.0, a_star=zero.copy())
+    w = RunFile(path, cfg, cfg["scene"], cfg["dim"])
+    status, message = Simulation(cfg, der, setup, writer=w, state=state).run(progress=False)
+    w.finish(status, message)
+    return (status, *_series(path))
+
+
 def run_case(dx, sigma, gx, path):
     cmd = [sys.executable, "-m", "isph.cli", "run", SCENE, "-q", "-o", path,
            "--threads", "1",
@@ -47,14 +87,7 @@ def run_case(dx, sigma, gx, path):
            "--set", "numerics.t_end=0.15", "--set", "output.every=0.005"]
     out = subprocess.run(cmd, capture_output=True, text=True)
     status = json.loads(out.stdout.strip().splitlines()[-1])["status"] if out.stdout else "error"
-    with h5py.File(path, "r") as f:
-        t, u = [], []
-        for name in sorted(f["frames"].keys()):
-            g = f["frames"][name]
-            fluid = g["kind"][:] == 0
-            t.append(float(g.attrs["t"]))
-            u.append(float(g["v"][:][fluid, 0].mean()))
-    return status, np.array(t), np.array(u)
+    return (status, *_series(path))
 
 
 def main(argv=None):
@@ -63,12 +96,19 @@ def main(argv=None):
     args = ap.parse_args(argv)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        for dx, sigma, gx in CASES:
-            status, t, u = run_case(dx, sigma, gx, os.path.join(tmp, "film.h5"))
+        cases = [(*c, "lattice") for c in CASES] + [(6.25e-5, SIGMA, 1.0, "sheared")]
+        for dx, sigma, gx, start in cases:
+            path = os.path.join(tmp, f"film_{dx}_{sigma}_{gx}_{start}.h5")
+            if start == "lattice":
+                status, t, u = run_case(dx, sigma, gx, path)
+            else:
+                status, t, u = run_sheared(dx, sigma, gx, os.path.join(
+                    tmp, f"film_{dx}_{sigma}_5.0_lattice.h5"), path)
             un = gx * H * H / (3.0 * MU / RHO)
             tau = RHO * gx * H
             row = {"dx_m": dx, "sigma_N_per_m": sigma, "g_x": gx, "tau_wall_Pa": tau,
-                   "tau_over_sigma_per_dx": tau / (SIGMA / dx), "status": status,
+                   "tau_over_sigma_per_dx": tau / (SIGMA / dx), "start": start,
+                   "status": status,
                    "U_over_Nusselt_last": u[-1] / un,
                    "U_over_Nusselt_late_mean": u[t >= 0.1].mean() / un}
             rows.append(row)
