@@ -410,14 +410,6 @@ def fig8_angle_time(df, records, angles=(30, 60)):
 PAPER_TABLE1 = {0.50: (5.01, 5.12), 0.75: (2.78, 2.95), 1.00: (1.56, 1.31)}  # mm
 
 
-def _float(v):
-    """float(v), NaN for None / missing / non-numbers."""
-    try:
-        return float(v)
-    except (TypeError, ValueError):
-        return math.nan
-
-
 def table1(df):
     """Table 1 rows: width, analytic (Jurin: meniscus bottom, mean column), SPH here
     (bottom, mean surface height, area height and the slot's particles per Δx²), the
@@ -449,8 +441,8 @@ def table1(df):
                      "error_bottom": r.get("rise.error_bottom", math.nan),
                      "sph_area_mm": mm("rise.height_area"),
                      "slot_fill": r.get("rise.slot_fill", math.nan),
-                     "meniscus_theta_deg": _float(r.get("rise.meniscus_theta_deg")),
-                     "sigma_meniscus_ratio": _float(r.get("rise.sigma_meniscus_ratio")),
+                     "meniscus_theta_deg": r.get("rise.meniscus_theta_deg", math.nan),
+                     "sigma_meniscus_ratio": r.get("rise.sigma_meniscus_ratio", math.nan),
                      "paper_analytic_mm": paper[0], "paper_sph_mm": paper[1],
                      "status": r["status"], "wall_s": r.get("wall_s", math.nan)})
     return pd.DataFrame(rows)

@@ -424,15 +424,18 @@ def measure_rise(path, max_frames=60):
     theta = float(cfg["wall.contact_angle_deg"])
     ex = exact(der.sigma, theta, der.rho, lay["g"], w)
 
-    def heights(fr):
+    def liquid(fr):
+        """Liquid positions with x wrapped into the period centred on the slot."""
         x = fr.x[_fluid(fr)].copy()
         x[:, 0] = (x[:, 0] + 0.5 * L) % L - 0.5 * L
-        return _rise.rise_height(x, -0.5 * w, 0.5 * w, der.dx, outside=outside, tail=tail)
+        return x
     lc = lay["capillary_length"]
     tail = ({"face_lo": -0.5 * w - t_pl, "face_hi": 0.5 * w + t_pl, "period": L,
              "capillary_length": lc} if span >= _rise.tail_fit_min_span(lc) else None)
     series = _subsample(frames, max_frames)
-    hs = [heights(fr) for fr in series]
+    xl = [liquid(fr) for fr in series]
+    hs = [_rise.rise_height(x, -0.5 * w, 0.5 * w, der.dx, outside=outside, tail=tail)
+          for x in xl]
     last = hs[-1]
     hm = np.array([h["mean_column"] for h in hs])
     t_last = frames[-1].t
@@ -440,7 +443,9 @@ def measure_rise(path, max_frames=60):
     late = hm[tt >= LATE_FRACTION * t_last]
     drift = (late[-1] - late[0]) / late[-1] if late.size > 1 and late[-1] != 0 else None
     row = PAPER_TABLE1_MM.get(round(w * 1e3, 2))
-    men = _meniscus(frames, tt[tt >= LATE_FRACTION * t_last], hs, series, w, L, der, lay["g"])
+    late_idx = np.flatnonzero(tt >= LATE_FRACTION * t_last)
+    men = _meniscus([xl[k] for k in late_idx], [hs[k]["outer_level"] for k in late_idx], w,
+                    der, lay["g"])
     out = {"height_bottom": _num(last["meniscus_bottom"]), "height_mean": _num(last["mean_column"]),
            "height_contact": _num(last["contact_line"]),
            "jurin_bottom": _num(ex["height_bottom"]), "jurin_mean": _num(ex["height_mean"]),
@@ -465,21 +470,18 @@ def measure_rise(path, max_frames=60):
     return out
 
 
-def _meniscus(frames, t_late, hs, series, w, L, der, g):
-    """Meniscus keys of :func:`measure_rise`: circle fit to the late frames' mean strip
-    tops in the slot."""
+def _meniscus(xl, levels, w, der, g):
+    """Meniscus keys of :func:`measure_rise`: circle fit to the mean strip tops in the
+    slot of the late frames (their liquid positions ``xl``, x wrapped about the slot, and
+    outer levels ``levels``)."""
     keys = ("meniscus_theta_deg", "meniscus_radius", "sigma_meniscus", "sigma_meniscus_ratio",
             "meniscus_theta_range_deg")
     none = dict.fromkeys(keys)
-    late = [(fr, h) for fr, h in zip(series, hs) if fr.t >= t_late.min()] if t_late.size else []
-    tops, levels = [], []
-    for fr, h in late:
-        x = fr.x[_fluid(fr)]
-        xw = (x[:, 0] + 0.5 * L) % L - 0.5 * L
-        xs, top = _rise._tops(np.c_[xw, x[:, 1]], der.dx)
+    tops = []
+    for x in xl:
+        xs, top = _rise._tops(x, der.dx)
         ins = np.abs(xs) < 0.5 * w
         tops.append(dict(zip(np.round(xs[ins] / der.dx, 3), top[ins])))
-        levels.append(h["outer_level"])
     common = sorted(set.intersection(*(set(t) for t in tops))) if tops else []
     if len(common) < MENISCUS_MIN_STRIPS:
         return none

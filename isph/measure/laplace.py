@@ -80,7 +80,8 @@ def hole_centre(x, period):
     s, c = np.sin(a).sum(axis=0), np.cos(a).sum(axis=0)
     if np.any(np.hypot(s, c) < 1e-9 * x.shape[0]):
         raise ValueError("the liquid is uniform along an axis: no hole to locate")
-    return (np.arctan2(s, c) / (2.0 * np.pi) * L + 0.5 * L + 0.5 * L) % L - 0.5 * L
+    hole = np.arctan2(s, c) / (2.0 * np.pi) * L + 0.5 * L  # half a period from the liquid
+    return (hole + 0.5 * L) % L - 0.5 * L  # into [−L/2, L/2)
 
 
 def far_pressure(x, p, period, radius, margin):
