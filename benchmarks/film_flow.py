@@ -19,17 +19,17 @@ minutes on one core.
 """
 import argparse
 import csv
-import json
 import os
-import subprocess
-import sys
 import tempfile
 
-import h5py
 import numpy as np
 
-SCENE = os.path.join(os.path.dirname(__file__), "..", "config", "scenes",
-                     "hydrostatic_tank.yaml")
+from isph import config
+from isph._numba import set_threads
+from isph.integrator import Simulation, State
+from isph.io import RunFile, read_frames
+from isph.run import build, run
+
 H, RHO, MU, SIGMA = 0.5e-3, 1000.0, 0.005, 0.01419
 # (dx [m], sigma [N/m], g_x [m/s^2])
 CASES = [(6.25e-5, 0.0, 1.0),
@@ -37,73 +37,54 @@ CASES = [(6.25e-5, 0.0, 1.0),
          (1.25e-4, SIGMA, 1.0), (3.125e-5, SIGMA, 1.0)]
 
 
-def _series(path):
-    with h5py.File(path, "r") as f:
-        t, u = [], []
-        for name in sorted(f["frames"].keys()):
-            g = f["frames"][name]
-            fluid = g["kind"][:] == 0
-            t.append(float(g.attrs["t"]))
-            u.append(float(g["v"][:][fluid, 0].mean()))
-    return np.array(t), np.array(u)
+def film_config(dx, sigma, gx):
+    """The film scene (hydrostatic_tank, periodic in x) for one case."""
+    return config.resolve({"scene": "hydrostatic_tank", "dim": 2}, {
+        "numerics.dx": dx, "numerics.h_ratio": 3.5, "geometry.periodic_x": True,
+        "geometry.width": 2.5e-3, "geometry.depth": H, "gravity": [gx, -9.81],
+        "fluid.sigma": sigma, "fluid.mu": MU, "fluid.rho": RHO,
+        "numerics.pressure_gradient": "renormalised", "wall.wetting_model": "calibrated",
+        "wall.contact_angle_deg": 30.0, "numerics.t_end": 0.15, "output.every": 0.005,
+        "output.progress": False})
 
 
-def run_sheared(dx, sigma, gx, start_path, path):
-    """The film from ``start_path``'s last frame at rest (Python API: the CLI starts every
-    scene from its lattice)."""
-    from isph import config
-    from isph.integrator import Simulation, State
-    from isph.io import RunFile
-    from isph.run import build
-    over = {"numerics.dx": dx, "numerics.h_ratio": 3.5, "geometry.periodic_x": True,
-            "geometry.width": 2.5e-3, "geometry.depth": H, "gravity": [gx, -9.81],
-            "fluid.sigma": sigma, "fluid.mu": MU, "fluid.rho": RHO,
-            "numerics.pressure_gradient": "renormalised", "wall.wetting_model": "calibrated",
-            "wall.contact_angle_deg": 30.0, "numerics.t_end": 0.15, "output.every": 0.005,
-            "output.progress": False}
-    cfg = config.resolve({"scene": "hydrostatic_tank", "dim": 2}, over)
-    der, setup = build(cfg)
-    with h5py.File(start_path, "r") as f:
-        g = f["frames"][sorted(f["frames"].keys())[-1]]
-        x, kind, ids, p = g["x"][:], g["kind"][:], g["id"][:], g["p_raw"][:]
-    zero = np.zeros_like(x)
-    state = State(t=0.0, step=0, x=x, v=zero.copy(), a=zero.copy(), p=p, kind=kind, id=ids,
-                  dt=0.0, a_star_max=0.0, a_star=zero.copy())
-    w = RunFile(path, cfg, cfg["scene"], cfg["dim"])
-    status, message = Simulation(cfg, der, setup, writer=w, state=state).run(progress=False)
-    w.finish(status, message)
-    return (status, *_series(path))
+def mean_velocity(path):
+    """(t, mean x-velocity of the liquid) per frame of a run file."""
+    frames = list(read_frames(path))
+    return (np.array([fr.t for fr in frames]),
+            np.array([fr.v[fr.kind == 0, 0].mean() for fr in frames]))
 
 
-def run_case(dx, sigma, gx, path):
-    cmd = [sys.executable, "-m", "isph.cli", "run", SCENE, "-q", "-o", path,
-           "--threads", "1",
-           "--set", f"numerics.dx={dx}", "--set", "numerics.h_ratio=3.5",
-           "--set", "geometry.periodic_x=true", "--set", "geometry.width=2.5e-3",
-           "--set", f"geometry.depth={H}", "--set", f"gravity=[{gx}, -9.81]",
-           "--set", f"fluid.sigma={sigma}", "--set", f"fluid.mu={MU}",
-           "--set", "numerics.pressure_gradient=renormalised",
-           "--set", "wall.wetting_model=calibrated", "--set", "wall.contact_angle_deg=30",
-           "--set", "numerics.t_end=0.15", "--set", "output.every=0.005"]
-    out = subprocess.run(cmd, capture_output=True, text=True)
-    status = json.loads(out.stdout.strip().splitlines()[-1])["status"] if out.stdout else "error"
-    return (status, *_series(path))
+def run_film(cfg, path, start_from=None):
+    """Run the film into ``path``, from the lattice or, with ``start_from``, from that run
+    file's last frame put at rest.  Returns (status, t, u)."""
+    if start_from is None:
+        status = run(cfg, out=path, progress=False)[0]
+    else:
+        der, setup = build(cfg)
+        fr = list(read_frames(start_from))[-1]
+        zero = np.zeros_like(fr.x)
+        state = State(t=0.0, step=0, x=fr.x, v=zero.copy(), a=zero.copy(), p=fr.p_raw,
+                      kind=fr.kind, id=fr.id, dt=0.0, a_star_max=0.0, a_star=zero.copy())
+        w = RunFile(path, cfg, cfg["scene"], cfg["dim"])
+        status, message = Simulation(cfg, der, setup, writer=w, state=state).run(progress=False)
+        w.finish(status, message)
+    return (status, *mean_velocity(path))
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="results/diagnostics/film_flow.csv")
     args = ap.parse_args(argv)
+    set_threads(1)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         cases = [(*c, "lattice") for c in CASES] + [(6.25e-5, SIGMA, 1.0, "sheared")]
         for dx, sigma, gx, start in cases:
             path = os.path.join(tmp, f"film_{dx}_{sigma}_{gx}_{start}.h5")
-            if start == "lattice":
-                status, t, u = run_case(dx, sigma, gx, path)
-            else:
-                status, t, u = run_sheared(dx, sigma, gx, os.path.join(
-                    tmp, f"film_{dx}_{sigma}_5.0_lattice.h5"), path)
+            sheared = os.path.join(tmp, f"film_{dx}_{sigma}_5.0_lattice.h5")
+            status, t, u = run_film(film_config(dx, sigma, gx), path,
+                                    sheared if start == "sheared" else None)
             un = gx * H * H / (3.0 * MU / RHO)
             tau = RHO * gx * H
             row = {"dx_m": dx, "sigma_N_per_m": sigma, "g_x": gx, "tau_wall_Pa": tau,
