@@ -14,7 +14,7 @@ arrives.  A film that does not flow under a wall stress τ_w has a yield stress 
 
 Writes one row per case: Δx, σ, g_x, τ_w [Pa], τ_w/(σ/Δx), start, U/U_N at t = 0.15 s
 and its mean over t ≥ 0.1 s.  The last case starts from the g_x = 5 film's last frame,
-put at rest (a liquid that shear has disordered), instead of the lattice.  About 4
+put at rest (a liquid that shear has disordered), instead of the lattice.  About 3
 minutes on one core.
 """
 import argparse
