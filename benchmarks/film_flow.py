@@ -12,10 +12,12 @@ arrives.  A film that does not flow under a wall stress τ_w has a yield stress 
 
     python benchmarks/film_flow.py [--out results/diagnostics/film_flow.csv]
 
-Writes one row per case: Δx, σ, g_x, τ_w [Pa], τ_w/(σ/Δx), start, U/U_N at t = 0.15 s
-and its mean over t ≥ 0.1 s.  The last case starts from the g_x = 5 film's last frame,
-put at rest (a liquid that shear has disordered), instead of the lattice.  About 3
-minutes on one core.
+Writes one row per case: Δx, h/Δx, wall model, σ, g_x, τ_w [Pa], τ_w/(σ/Δx), start, U/U_N
+at t = 0.15 s and its mean over t ≥ 0.1 s.  Starts: ``lattice`` (the scene's), ``relaxed``
+(``initial.packing: relaxed``, a disordered packing of the same particles,
+isph/packing.py) and ``sheared`` (the h/Δx 3.5 g_x = 5 film's last frame, put at rest: a
+liquid that shear has disordered).  The h/Δx and wall rows ask whether the yield belongs
+to the bulk liquid or to its grip on the wall lattice.  About 5 minutes on one core.
 """
 import argparse
 import csv
@@ -31,21 +33,30 @@ from isph.io import RunFile, read_frames
 from isph.run import build, run
 
 H, RHO, MU, SIGMA = 0.5e-3, 1000.0, 0.005, 0.01419
-# (dx [m], sigma [N/m], g_x [m/s^2])
-CASES = [(6.25e-5, 0.0, 1.0),
-         (6.25e-5, SIGMA, 1.0), (6.25e-5, SIGMA, 2.0), (6.25e-5, SIGMA, 5.0),
-         (1.25e-4, SIGMA, 1.0), (3.125e-5, SIGMA, 1.0)]
+# (dx [m], sigma [N/m], g_x [m/s^2], h/dx, wall.wetting_model, start)
+CAL, EQ24 = "calibrated", "eq24"
+CASES = [(6.25e-5, 0.0, 1.0, 3.5, CAL, "lattice"),
+         (6.25e-5, SIGMA, 1.0, 3.5, CAL, "lattice"), (6.25e-5, SIGMA, 2.0, 3.5, CAL, "lattice"),
+         (6.25e-5, SIGMA, 5.0, 3.5, CAL, "lattice"),
+         (1.25e-4, SIGMA, 1.0, 3.5, CAL, "lattice"), (3.125e-5, SIGMA, 1.0, 3.5, CAL, "lattice"),
+         (6.25e-5, SIGMA, 1.0, 3.5, CAL, "sheared"), (6.25e-5, SIGMA, 1.0, 3.5, CAL, "relaxed"),
+         # the wall: Eq. 24's weaker wall (s_ls/s_ll 0.933 against the calibrated 1.051)
+         (6.25e-5, SIGMA, 1.0, 3.5, EQ24, "lattice"), (6.25e-5, SIGMA, 0.5, 3.5, EQ24, "lattice"),
+         # h/dx: the calibrated wall at 3.0 and 3.75
+         (6.25e-5, SIGMA, 1.0, 3.0, CAL, "lattice"), (6.25e-5, SIGMA, 1.0, 3.75, CAL, "lattice"),
+         (6.25e-5, SIGMA, 0.25, 3.75, CAL, "lattice"), (6.25e-5, SIGMA, 1.0, 3.75, CAL, "relaxed"),
+         (3.125e-5, SIGMA, 1.0, 3.75, CAL, "lattice")]
 
 
-def film_config(dx, sigma, gx):
+def film_config(dx, sigma, gx, h_ratio=3.5, wetting=CAL, packing="lattice"):
     """The film scene (hydrostatic_tank, periodic in x) for one case."""
     return config.resolve({"scene": "hydrostatic_tank", "dim": 2}, {
-        "numerics.dx": dx, "numerics.h_ratio": 3.5, "geometry.periodic_x": True,
+        "numerics.dx": dx, "numerics.h_ratio": h_ratio, "geometry.periodic_x": True,
         "geometry.width": 2.5e-3, "geometry.depth": H, "gravity": [gx, -9.81],
         "fluid.sigma": sigma, "fluid.mu": MU, "fluid.rho": RHO,
-        "numerics.pressure_gradient": "renormalised", "wall.wetting_model": "calibrated",
+        "numerics.pressure_gradient": "renormalised", "wall.wetting_model": wetting,
         "wall.contact_angle_deg": 30.0, "numerics.t_end": 0.15, "output.every": 0.005,
-        "output.progress": False})
+        "initial.packing": packing, "output.progress": False})
 
 
 def mean_velocity(path):
@@ -79,17 +90,19 @@ def main(argv=None):
     set_threads(1)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        cases = [(*c, "lattice") for c in CASES] + [(6.25e-5, SIGMA, 1.0, "sheared")]
-        for dx, sigma, gx, start in cases:
-            path = os.path.join(tmp, f"film_{dx}_{sigma}_{gx}_{start}.h5")
-            sheared = os.path.join(tmp, f"film_{dx}_{sigma}_5.0_lattice.h5")
-            status, t, u = run_film(film_config(dx, sigma, gx), path,
-                                    sheared if start == "sheared" else None)
+        sheared = os.path.join(tmp, "film_sheared_source.h5")
+        for dx, sigma, gx, hr, wet, start in CASES:
+            path = os.path.join(tmp, f"film_{dx}_{sigma}_{gx}_{hr}_{wet}_{start}.h5")
+            if (dx, sigma, gx, hr, wet, start) == (6.25e-5, SIGMA, 5.0, 3.5, CAL, "lattice"):
+                path = sheared
+            cfg = film_config(dx, sigma, gx, hr, wet, "relaxed" if start == "relaxed" else
+                              "lattice")
+            status, t, u = run_film(cfg, path, sheared if start == "sheared" else None)
             un = gx * H * H / (3.0 * MU / RHO)
             tau = RHO * gx * H
-            row = {"dx_m": dx, "sigma_N_per_m": sigma, "g_x": gx, "tau_wall_Pa": tau,
-                   "tau_over_sigma_per_dx": tau / (SIGMA / dx), "start": start,
-                   "status": status,
+            row = {"dx_m": dx, "h_ratio": hr, "wall": wet, "sigma_N_per_m": sigma, "g_x": gx,
+                   "tau_wall_Pa": tau, "tau_over_sigma_per_dx": tau / (SIGMA / dx),
+                   "start": start, "status": status,
                    "U_over_Nusselt_last": u[-1] / un,
                    "U_over_Nusselt_late_mean": u[t >= 0.1].mean() / un}
             rows.append(row)

@@ -156,6 +156,11 @@ CORE: dict[str, Param] = {
                                  lo=0, hi=2.0, lo_open=True, nullable=True),
     "gravity": Param(None, "vec", "m/s^2", "body acceleration vector (length = dim; "
                      "default zero)", nullable=True),
+    # initial condition (all scenes)
+    "initial.packing": Param("lattice", "choice", "-", "liquid start: lattice (the scene's "
+                             "square/cubic lattice) or relaxed (a disordered packing of the "
+                             "same particles, isph/packing.py)", choices=("lattice", "relaxed")),
+    "initial.seed": Param(0, "int", "-", "random seed of initial.packing relaxed", lo=0),
     # output
     "output.every": Param(None, "float", "s", "simulated time between frames", lo=0, lo_open=True),
     "output.progress": Param(True, "bool", "-", "progress line on stderr"),

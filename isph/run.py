@@ -16,6 +16,9 @@ def build(cfg):
     der = derive(cfg)
     scene = get_scene(cfg["scene"])
     setup = scene.build(cfg, der).ordered()
+    if cfg["initial.packing"] == "relaxed":
+        from .packing import relax
+        setup.info["packing"] = relax(setup, der, seed=cfg["initial.seed"])
     return der, setup
 
 
