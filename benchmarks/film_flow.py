@@ -17,7 +17,9 @@ at t = 0.15 s and its mean over t ≥ 0.1 s.  Starts: ``lattice`` (the scene's),
 (``initial.packing: relaxed``, a disordered packing of the same particles,
 isph/packing.py) and ``sheared`` (the h/Δx 3.5 g_x = 5 film's last frame, put at rest: a
 liquid that shear has disordered).  The h/Δx and wall rows ask whether the yield belongs
-to the bulk liquid or to its grip on the wall lattice.  About 5 minutes on one core.
+to the bulk liquid or to its grip on the wall lattice (``calibrated_normal``: the
+calibrated wall with ``wall.adhesion: normal``, its pair force on the liquid projected on
+the wall normal).  About 10 minutes on one core.
 """
 import argparse
 import csv
@@ -34,7 +36,7 @@ from isph.run import build, run
 
 H, RHO, MU, SIGMA = 0.5e-3, 1000.0, 0.005, 0.01419
 # (dx [m], sigma [N/m], g_x [m/s^2], h/dx, wall.wetting_model, start)
-CAL, EQ24 = "calibrated", "eq24"
+CAL, EQ24, CAL_NORMAL = "calibrated", "eq24", "calibrated_normal"
 CASES = [(6.25e-5, 0.0, 1.0, 3.5, CAL, "lattice"),
          (6.25e-5, SIGMA, 1.0, 3.5, CAL, "lattice"), (6.25e-5, SIGMA, 2.0, 3.5, CAL, "lattice"),
          (6.25e-5, SIGMA, 5.0, 3.5, CAL, "lattice"),
@@ -45,7 +47,16 @@ CASES = [(6.25e-5, 0.0, 1.0, 3.5, CAL, "lattice"),
          # h/dx: the calibrated wall at 3.0 and 3.75
          (6.25e-5, SIGMA, 1.0, 3.0, CAL, "lattice"), (6.25e-5, SIGMA, 1.0, 3.75, CAL, "lattice"),
          (6.25e-5, SIGMA, 0.25, 3.75, CAL, "lattice"), (6.25e-5, SIGMA, 1.0, 3.75, CAL, "relaxed"),
-         (3.125e-5, SIGMA, 1.0, 3.75, CAL, "lattice")]
+         (3.125e-5, SIGMA, 1.0, 3.75, CAL, "lattice"),
+         # the calibrated wall with wall.adhesion: normal (no tangential grip; the film
+         # slides as a plug) at a tenth of the smallest stress above
+         (6.25e-5, SIGMA, 0.1, 3.5, CAL_NORMAL, "lattice"),
+         # h/dx at a quarter of the smallest stress: Eq. 24's wall, and the calibrated at 0.1
+         (6.25e-5, SIGMA, 0.25, 3.25, EQ24, "lattice"),
+         (6.25e-5, SIGMA, 0.25, 3.75, EQ24, "lattice"),
+         (6.25e-5, SIGMA, 0.25, 4.0, EQ24, "lattice"),
+         (6.25e-5, SIGMA, 0.25, 4.25, EQ24, "lattice"),
+         (6.25e-5, SIGMA, 0.1, 3.75, CAL, "lattice")]
 
 
 def film_config(dx, sigma, gx, h_ratio=3.5, wetting=CAL, packing="lattice"):
@@ -54,7 +65,9 @@ def film_config(dx, sigma, gx, h_ratio=3.5, wetting=CAL, packing="lattice"):
         "numerics.dx": dx, "numerics.h_ratio": h_ratio, "geometry.periodic_x": True,
         "geometry.width": 2.5e-3, "geometry.depth": H, "gravity": [gx, -9.81],
         "fluid.sigma": sigma, "fluid.mu": MU, "fluid.rho": RHO,
-        "numerics.pressure_gradient": "renormalised", "wall.wetting_model": wetting,
+        "numerics.pressure_gradient": "renormalised",
+        "wall.wetting_model": CAL if wetting == CAL_NORMAL else wetting,
+        "wall.adhesion": "normal" if wetting == CAL_NORMAL else "lattice",
         "wall.contact_angle_deg": 30.0, "numerics.t_end": 0.15, "output.every": 0.005,
         "initial.packing": packing, "output.progress": False})
 
@@ -64,6 +77,15 @@ def mean_velocity(path):
     frames = list(read_frames(path))
     return (np.array([fr.t for fr in frames]),
             np.array([fr.v[fr.kind == 0, 0].mean() for fr in frames]))
+
+
+def wall_over_top(path):
+    """Mean x-velocity of the liquid's lowest eighth of depth over that of its top eighth,
+    last frame: 1 for a plug, < 1 for a sheared film (Nusselt's no-slip parabola: 0.12)."""
+    fr = list(read_frames(path))[-1]
+    y, u = fr.x[fr.kind == 0, 1], fr.v[fr.kind == 0, 0]
+    top = y.max()
+    return float(u[y < top / 8].mean() / u[y > 7 * top / 8].mean())
 
 
 def run_film(cfg, path, start_from=None):
@@ -104,7 +126,8 @@ def main(argv=None):
                    "tau_wall_Pa": tau, "tau_over_sigma_per_dx": tau / (SIGMA / dx),
                    "start": start, "status": status,
                    "U_over_Nusselt_last": u[-1] / un,
-                   "U_over_Nusselt_late_mean": u[t >= 0.1].mean() / un}
+                   "U_over_Nusselt_late_mean": u[t >= 0.1].mean() / un,
+                   "u_wall_over_top": wall_over_top(path)}
             rows.append(row)
             print(", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
                             for k, v in row.items()), flush=True)

@@ -276,6 +276,15 @@ capillary_rise:                # Table 1: rise in a 2D slot, theta = 30 deg
          initial.column_height: 4.6e-3, fluid.mu: 0.001, numerics.shifting: 0.5}
       - {<<: *rise_isph, name: w0.50mm_cal_mu1_above, geometry.width: 0.5e-3,
          initial.column_height: 5.4e-3, fluid.mu: 0.001, numerics.shifting: 0.5}
+      # h/dx 3.75: the film at h/dx 3.5 does not flow below 0.0022 sigma/dx, at 3.75 it
+      # flows down to 0.00055 (benchmarks/film_flow.py); bracketed from below and above
+      # (session 13; README)
+      - {<<: *rise_isph, name: w0.50mm_cal375_below, geometry.width: 0.5e-3,
+         initial.column_height: 4.2e-3, numerics.h_ratio: 3.75, numerics.shifting: 0.5,
+         numerics.t_end: 0.2}
+      - {<<: *rise_isph, name: w0.50mm_cal375_above, geometry.width: 0.5e-3,
+         initial.column_height: 5.4e-3, numerics.h_ratio: 3.75, numerics.shifting: 0.5,
+         numerics.t_end: 0.2}
     threads: 8
     mem_mb: 8000
     runtime: 1440

@@ -151,6 +151,12 @@ CORE: dict[str, Param] = {
     "wall.slip": Param("no_slip", "choice", "-", "viscous condition on wall particles: no_slip "
                        "(Morris viscosity against walls at rest, the paper) or free_slip (no "
                        "viscous term with wall particles)", choices=("no_slip", "free_slip")),
+    "wall.adhesion": Param("lattice", "choice", "-", "wall–liquid pair force: lattice (summed "
+                           "over the wall particles, the paper) or normal (experimental: its "
+                           "component along the wall normal only, no tangential grip from "
+                           "the wall lattice; isph/forces.py; the wetting calibration was "
+                           "measured with lattice; README: a capillary column falls with "
+                           "normal)", choices=("lattice", "normal")),
     "wall.strength_ratio": Param(None, "float", "-", "s_ls/s_ll set directly (overrides "
                                  "wall.contact_angle_deg; used by the wetting calibration)",
                                  lo=0, hi=2.0, lo_open=True, nullable=True),

@@ -105,7 +105,7 @@ def _chunks(nnz):
 
 def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu, eps2,
                       s_ll, s_ls, g, out, buf, fdef, Lm, det_min, bound, ksum_full, fill_lo,
-                      fill_hi, wall_visc):
+                      fill_hi, wall_visc, wall_normal):
     """out[i] = a*_i for fluid i; out[i] = force on SOLID particle i (N); else 0.
     buf: (chunks, N, 3) scratch, (chunks, N, 10) when Lm or the fill weight is asked for.
     fdef: (nf, 3) — the wetting deficit of fluid i, the pair acceleration that the wall
@@ -116,7 +116,10 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
     fluid i (:func:`renormalisation`) from the same pass (M and the kernel sum are
     symmetric pair terms, so the half-pair loop adds them to both rows); or (1, 3, 3),
     not written.  wall_visc: factor on the viscous term of pairs with WALL particles
-    (1 no-slip, 0 free-slip walls)."""
+    (1 no-slip, 0 free-slip walls).  wall_normal: if True, the pair force of the WALL
+    neighbours on fluid i is replaced by its component along the wall normal
+    n_i = −Σ_wall ∇_iW_ib / |Σ_wall ∇_iW_ib| (``wall.adhesion: normal``); walls carry no
+    reaction, so no pair's momentum balance is broken."""
     n, d = x.shape
     nchunk = buf.shape[0]
     width = buf.shape[2]
@@ -152,6 +155,12 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
             m12 = 0.0
             m22 = 0.0
             wsum = 0.0
+            wf0 = 0.0  # wall pair force on i and the wall's kernel gradient (wall_normal)
+            wf1 = 0.0
+            wf2 = 0.0
+            wg0 = 0.0
+            wg1 = 0.0
+            wg2 = 0.0
             for k in range(indptr[i], indptr[i + 1]):
                 j = indices[k]
                 if j < i:
@@ -173,6 +182,13 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
                 t0 = visc * (vi0 - vel[j, 0]) + pf * dx0
                 t1 = visc * (vi1 - vel[j, 1]) + pf * dx1
                 t2 = visc * (vi2 - vel[j, 2]) + pf * dx2 if d == 3 else 0.0
+                if wall_normal and kj == WALL:
+                    wf0 += pf * dx0
+                    wf1 += pf * dx1
+                    wf2 += pf * dx2
+                    wg0 += fr * dx0
+                    wg1 += fr * dx1
+                    wg2 += fr * dx2
                 if want_def and kj != FLUID and r > 0.0:
                     fd = pair_force_fast(r, h, sdef) / (m * r)
                     def0 += fd * dx0
@@ -209,6 +225,16 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
                         b[j, 7] += e12
                         b[j, 8] += e22
                         b[j, 9] += wk
+            if wall_normal:
+                gg = math.sqrt(wg0 * wg0 + wg1 * wg1 + wg2 * wg2)
+                if gg > 0.0:  # keep the normal part of the wall pair force only
+                    n0 = wg0 / gg
+                    n1 = wg1 / gg
+                    n2 = wg2 / gg
+                    fn = wf0 * n0 + wf1 * n1 + wf2 * n2
+                    acc0 += fn * n0 - wf0
+                    acc1 += fn * n1 - wf1
+                    acc2 += fn * n2 - wf2
             b[i, 0] += acc0
             b[i, 1] += acc1
             b[i, 2] += acc2
@@ -267,14 +293,16 @@ _NONPRESSURE = dual(_nonpressure_impl)
 
 def _nonpressure(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu, eps2,
                  s_ll, s_ls, g, out, fdef=None, Lm=None, ksum_full=0.0, fill=DEFICIT_FILL,
-                 det_min=0.05, bound=True, wall_slip=False):
+                 det_min=0.05, bound=True, wall_slip=False, wall_normal=False):
     """Non-pressure accelerations (see module docstring) into ``out`` (N, d); with
     ``fdef`` (nf, 3) also each fluid particle's wetting deficit, weighted by its kernel
     fill if ``ksum_full`` > 0 (the full lattice's kernel sum; :func:`deficit_fill_weight`);
     with ``Lm`` (nf, 3, 3) also the bounded renormalisation of each fluid particle
     (:func:`renormalisation` with ``det_min``, ``bound``), in the same pair loop
     (:func:`_nonpressure_impl`).  ``wall_slip``: drop the viscous term of the pairs with
-    wall particles (free-slip walls; default no-slip, the wall particles at rest)."""
+    wall particles (free-slip walls; default no-slip, the wall particles at rest).
+    ``wall_normal``: keep only the wall-normal part of the wall pair force on each fluid
+    particle (``wall.adhesion: normal``; :func:`_nonpressure_impl`)."""
     nnz = indptr[nf]
     if fdef is None:
         fdef = _NO_DEFICIT
@@ -292,7 +320,8 @@ def _nonpressure(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu, e
     buf = np.empty((_chunks(nnz), x.shape[0], width))
     _NONPRESSURE(nnz // 2, x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu,
                  eps2, s_ll, s_ls, g, out, buf, fdef, Lm, float(det_min), bool(bound),
-                 float(ksum_full), float(lo), float(hi), 0.0 if wall_slip else 1.0)
+                 float(ksum_full), float(lo), float(hi), 0.0 if wall_slip else 1.0,
+                 bool(wall_normal))
 
 
 _NO_DEFICIT = np.zeros((1, 3))  # (1, 3): "not asked for" (never written)

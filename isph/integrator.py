@@ -140,6 +140,7 @@ class Simulation:
         self.shifting = cfg["numerics.shifting"]
         self.shift_max = 0.0
         self.wall_slip = cfg["wall.slip"] == "free_slip"
+        self.wall_normal = cfg["wall.adhesion"] == "normal"
         # wetting deficit per fluid particle (numerics.wall_pressure: deficit), else None
         self.fdef = (np.zeros((self.nf, 3)) if cfg["numerics.wall_pressure"] == "deficit"
                      else None)
@@ -192,7 +193,8 @@ class Simulation:
                             self.lengths, d.h, d.m, d.V, d.rho, d.mu, d.eps ** 2,
                             d.s_ll, d.s_ls, d.g, out, fdef=self.fdef,
                             Lm=self._Lm if self.renormalise else None,
-                            ksum_full=self.ppe.ksum_full, wall_slip=self.wall_slip)
+                            ksum_full=self.ppe.ksum_full, wall_slip=self.wall_slip,
+                            wall_normal=self.wall_normal)
         return out
 
     def _pressure_acc(self, p):

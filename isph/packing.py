@@ -31,6 +31,7 @@ the liquid (seconds at 10⁴ particles).
 from __future__ import annotations
 
 import numpy as np
+from scipy import ndimage
 from scipy.spatial import cKDTree
 
 from . import shifting
@@ -49,7 +50,8 @@ def free_surface_shell(fluid, fixed, dx, h, box):
     one square/cubic lattice of spacing ``dx``) that are neither liquid nor within 0.5 Δx of
     a ``fixed`` (wall or solid) particle: the liquid's missing neighbourhood at its free
     surface.  Periodic axes of ``box`` are wrapped; points outside a bounded axis dropped.
-    Returns (M, d)."""
+    Returns (M, d).  Works on an occupancy grid of the liquid's bounding box (a binary
+    dilation by the 2h ball), so memory goes with the box, not with N × the ball."""
     d = fluid.shape[1]
     if len(fluid) == 0:
         return np.empty((0, d))
@@ -59,28 +61,28 @@ def free_surface_shell(fluid, fixed, dx, h, box):
         raise ValueError("initial.packing relaxed needs the scene's liquid on one lattice of "
                          "spacing numerics.dx")
     n = int(np.ceil(2.0 * h / dx))
-    rng = np.arange(-n, n + 1)
-    offs = np.stack(np.meshgrid(*([rng] * d), indexing="ij"), axis=-1).reshape(-1, d)
-    offs = offs[(offs ** 2).sum(1) * dx * dx <= (2.0 * h) ** 2]
     L = box.lengths[:d]
     per = box.periodic[:d]
     period = np.where(per, np.rint(L / dx).astype(np.int64), 0)
     if np.any(per & (np.abs(L / dx - period) > 1e-6 * np.maximum(period, 1))):
         raise ValueError("initial.packing relaxed needs periodic lengths that are whole "
                          "numbers of numerics.dx")
-
-    def canon(ix):
-        ix = ix.copy()
-        for k in range(d):
-            if per[k]:
-                ix[:, k] %= period[k]
-        return ix
-
-    own = {tuple(r) for r in canon(idx)}
-    cand = np.unique(canon((idx[:, None, :] + offs[None, :, :]).reshape(-1, d)), axis=0)
-    keep = np.array([tuple(r) not in own for r in cand], dtype=bool)
-    cand = cand[keep]
-    pts = origin + cand * dx
+    # grid: a whole period on periodic axes, the bounding box ± n cells on bounded ones
+    base = np.where(per, 0, idx.min(axis=0) - n)
+    idx = idx - base
+    for k in range(d):
+        if per[k]:
+            idx[:, k] %= period[k]
+    shape = tuple(int(period[k]) if per[k] else int(idx[:, k].max()) + n + 1
+                  for k in range(d))
+    occ = np.zeros(shape, dtype=bool)
+    occ[tuple(idx.T)] = True
+    pads = [(n, n) if per[k] else (0, 0) for k in range(d)]
+    ball = np.stack(np.meshgrid(*([np.arange(-n, n + 1)] * d), indexing="ij"), axis=-1)
+    ball = (ball ** 2).sum(axis=-1) * dx * dx <= (2.0 * h) ** 2
+    grown = ndimage.binary_dilation(np.pad(occ, pads, mode="wrap"), structure=ball)
+    grown = grown[tuple(slice(a, a + m) for (a, _), m in zip(pads, shape))]
+    pts = origin + (np.argwhere(grown & ~occ) + base) * dx
     wrap_positions(pts, box.lo[:d].copy(), box.lengths[:d].copy())
     inside = np.ones(len(pts), dtype=bool)
     for k in range(d):

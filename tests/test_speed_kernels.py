@@ -123,7 +123,7 @@ def _fr(r, h, d):
 
 
 def _ref_nonpressure(x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, eps2, s_ll, s_ls, g,
-                     wall_visc=1.0):
+                     wall_visc=1.0, wall_normal=False):
     n, d = x.shape
     out = np.zeros_like(x)
     for i in range(n):
@@ -137,7 +137,14 @@ def _ref_nonpressure(x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, eps2, s_ll, s
         visc = np.where(kind[js] == WALL, wall_visc * visc, visc)
         s = np.where((kind[i] == FLUID) & (kind[js] == FLUID), s_ll, s_ls)
         pf = np.array([capillary.pair_force(a, h, b) for a, b in zip(rn, s)]) / (m * rn)
-        acc = (visc[:, None] * (v[i] - v[js]) + pf[:, None] * r).sum(0)
+        terms = pf[:, None] * r
+        wall = kind[js] == WALL
+        if wall_normal and kind[i] == FLUID and wall.any():
+            gradw = (fr[wall][:, None] * r[wall]).sum(0)  # Σ_wall ∇_iW: towards the wall
+            n_hat = gradw / np.linalg.norm(gradw)
+            fw = terms[wall].sum(0)
+            terms = np.concatenate([terms[~wall], [np.dot(fw, n_hat) * n_hat]])
+        acc = (visc[:, None] * (v[i] - v[js])).sum(0) + terms.sum(0)
         out[i] = acc + g if kind[i] == FLUID else m * acc
     return out
 
@@ -204,6 +211,60 @@ def test_free_slip_walls_drop_only_the_wall_viscous_term(dim):
 
 
 @pytest.mark.parametrize("dim", [2, 3])
+def test_normal_wall_adhesion_keeps_only_the_wall_normal_pair_force(dim):
+    """wall.adhesion: normal — the wall pair force on a fluid row is replaced by its part
+    along n = −Σ_wall ∇W/|·|: the kernel matches that row reference; rows without wall
+    neighbours and the solids' reactions are unchanged; on a flat lattice wall the change
+    is tangential only (the lattice's corrugation), so the normal components agree."""
+    x, v, kind, nf, ip, ind, L, h, dx, _ = _scene(dim, False)
+    V, rho, mu = dx ** dim, 1000.0, 0.3
+    m = rho * V
+    g = np.array([0.0] * (dim - 1) + [-9.81])
+    args = (x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, (0.01 * h) ** 2, 0.7, 0.4, g)
+    ref = _ref_nonpressure(*args, wall_normal=True)
+    got = np.empty_like(x)
+    forces._nonpressure(*args, got, wall_normal=True)
+    lat = np.empty_like(x)
+    forces._nonpressure(*args, lat)
+    assert np.abs(got - ref).max() < 1e-12 * np.abs(ref).max()
+    touches = np.array([np.any(kind[ind[ip[i]:ip[i + 1]]] == WALL) for i in range(nf)])
+    differ = np.any(got[:nf] != lat[:nf], axis=1)
+    assert touches.any() and not np.any(differ & ~touches)
+    assert np.array_equal(got[nf:], lat[nf:])
+
+
+def test_normal_wall_adhesion_on_a_flat_wall_removes_only_the_tangential_grip():
+    """A liquid particle above a flat square-lattice wall, displaced along it: the lattice
+    wall's pair force has a tangential part that pulls it into the wall's hollows
+    (the grip); with normal adhesion the tangential part is zero and the normal part
+    is the lattice's own."""
+    dx, h = 1.0, 3.5
+    wall = np.array([[i + 0.5, -j - 0.5] for i in range(-12, 12) for j in range(8)], float)
+    out = []
+    for shift in (0.0, 0.25):
+        xf = np.array([[shift, 0.6]])
+        x = np.concatenate([xf, wall])
+        kind = np.concatenate([[FLUID], np.full(len(wall), WALL)]).astype(np.int8)
+        box = Box([-40, -40], [40, 40], [False, False], 2)
+        ip, ind = neighbors.build_neighbors(x, kind == FLUID, box, 2 * h)
+        v = np.zeros_like(x)
+        res = []
+        for normal in (False, True):
+            a = np.empty_like(x)
+            forces._nonpressure(x, v, kind, 1, ip, ind, box.lengths, h, 1.0, 1.0, 1.0, 0.0,
+                                1e-4, 1.0, 1.0, np.zeros(2), a, wall_normal=normal)
+            res.append(a[0].copy())
+        out.append(res)
+    (lat0, nor0), (lat1, nor1) = out
+    assert abs(lat1[0]) > 1e-3 * abs(lat1[1])      # the grip: a tangential force off-site
+    # left with normal adhesion: the normal's own tilt (the kernel sum's corrugation),
+    # measured 227× smaller than the lattice's grip (0.00039 against 0.0885 s/m)
+    assert abs(nor1[0]) < 1e-2 * abs(lat1[0])
+    assert abs(nor1[1] - lat1[1]) < 1e-3 * abs(lat1[1])
+    assert abs(lat0[0]) < 1e-12 and abs(nor0[0]) < 1e-12   # on the symmetry line: none
+
+
+@pytest.mark.parametrize("dim", [2, 3])
 @pytest.mark.parametrize("periodic", [False, True])
 def test_symmetric_force_kernels_match_row_references(dim, periodic):
     x, v, kind, nf, ip, ind, L, h, dx, gw = _scene(dim, periodic)
@@ -236,7 +297,7 @@ def test_symmetric_force_kernels_match_row_references(dim, periodic):
             fdef = np.full((nf, 3), np.nan)
             forces._NONPRESSURE[variant](x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, eps2,
                                          s_ll, s_ls, g, out, buf, fdef, forces._NO_RENORM,
-                                         0.05, True, 0.0, 0.85, 0.95, 1.0)
+                                         0.05, True, 0.0, 0.85, 0.95, 1.0, False)
             assert np.abs(out - ref).max() < 1e-12 * np.abs(ref).max()
             assert np.abs(fdef[:, :dim] - refd).max() < 1e-12 * np.abs(refd).max()
             assert np.all(fdef[:, dim:] == 0.0)
@@ -247,7 +308,7 @@ def test_symmetric_force_kernels_match_row_references(dim, periodic):
             fdw = np.full((nf, 3), np.nan)
             forces._NONPRESSURE[variant](x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, eps2,
                                          s_ll, s_ls, g, out2, np.empty((nchunk, len(x), 10)),
-                                         fdw, Lf, 0.05, True, ksum, 0.85, 0.95, 1.0)
+                                         fdw, Lf, 0.05, True, ksum, 0.85, 0.95, 1.0, False)
             assert np.array_equal(out2, out)
             assert np.abs(Lf - refL).max() < 1e-12 * np.abs(refL).max()
             assert np.abs(fdw - refw).max() < 1e-12 * np.abs(refd).max()
