@@ -35,7 +35,7 @@
 #   does not flow below 0.0022-0.0044 sigma/dx; at 3.75 it flows down to 0.00055
 #   (benchmarks/film_flow.py), and the dx 0.0625 mm column above reads -18.5 / -16.1 % from
 #   3.8 / 5.4 mm (session 13).  At this file's dx the band at 3.75 is still open
-#   (-12.7 / +3.8 % at 0.08 s from 4.2 / 5.4 mm; README).
+#   (-11.2 / +2.5 % at 0.13 s from 4.2 / 5.4 mm, closing slowly; README).
 #
 # Reference: Jurin h_b = 2 sigma cos(theta)/(rho g w) (meniscus bottom) and, with the
 # meniscus correction, the mean column height h_b + A_men/w (isph/measure/rise.py).
