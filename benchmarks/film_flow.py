@@ -72,25 +72,22 @@ def film_config(dx, sigma, gx, h_ratio=3.5, wetting=CAL, packing="lattice"):
         "initial.packing": packing, "output.progress": False})
 
 
-def mean_velocity(path):
-    """(t, mean x-velocity of the liquid) per frame of a run file."""
+def readings(path):
+    """One read of a run file: (t, mean x-velocity of the liquid) per frame, and for the
+    last frame the mean x-velocity of the liquid's lowest eighth of depth over that of its
+    top eighth (1 for a plug, < 1 for a sheared film; Nusselt's no-slip parabola: 0.12)."""
     frames = list(read_frames(path))
-    return (np.array([fr.t for fr in frames]),
-            np.array([fr.v[fr.kind == 0, 0].mean() for fr in frames]))
-
-
-def wall_over_top(path):
-    """Mean x-velocity of the liquid's lowest eighth of depth over that of its top eighth,
-    last frame: 1 for a plug, < 1 for a sheared film (Nusselt's no-slip parabola: 0.12)."""
-    fr = list(read_frames(path))[-1]
-    y, u = fr.x[fr.kind == 0, 1], fr.v[fr.kind == 0, 0]
+    t = np.array([fr.t for fr in frames])
+    u = np.array([fr.v[fr.kind == 0, 0].mean() for fr in frames])
+    last = frames[-1]
+    y, ux = last.x[last.kind == 0, 1], last.v[last.kind == 0, 0]
     top = y.max()
-    return float(u[y < top / 8].mean() / u[y > 7 * top / 8].mean())
+    return t, u, float(ux[y < top / 8].mean() / ux[y > 7 * top / 8].mean())
 
 
 def run_film(cfg, path, start_from=None):
     """Run the film into ``path``, from the lattice or, with ``start_from``, from that run
-    file's last frame put at rest.  Returns (status, t, u)."""
+    file's last frame put at rest.  Returns (status, t, u, wall/top velocity ratio)."""
     if start_from is None:
         status = run(cfg, out=path, progress=False)[0]
     else:
@@ -102,7 +99,7 @@ def run_film(cfg, path, start_from=None):
         w = RunFile(path, cfg, cfg["scene"], cfg["dim"])
         status, message = Simulation(cfg, der, setup, writer=w, state=state).run(progress=False)
         w.finish(status, message)
-    return (status, *mean_velocity(path))
+    return (status, *readings(path))
 
 
 def main(argv=None):
@@ -119,7 +116,8 @@ def main(argv=None):
                 path = sheared
             cfg = film_config(dx, sigma, gx, hr, wet, "relaxed" if start == "relaxed" else
                               "lattice")
-            status, t, u = run_film(cfg, path, sheared if start == "sheared" else None)
+            status, t, u, wall_top = run_film(cfg, path,
+                                              sheared if start == "sheared" else None)
             un = gx * H * H / (3.0 * MU / RHO)
             tau = RHO * gx * H
             row = {"dx_m": dx, "h_ratio": hr, "wall": wet, "sigma_N_per_m": sigma, "g_x": gx,
@@ -127,7 +125,7 @@ def main(argv=None):
                    "start": start, "status": status,
                    "U_over_Nusselt_last": u[-1] / un,
                    "U_over_Nusselt_late_mean": u[t >= 0.1].mean() / un,
-                   "u_wall_over_top": wall_over_top(path)}
+                   "u_wall_over_top": wall_top}
             rows.append(row)
             print(", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
                             for k, v in row.items()), flush=True)

@@ -35,11 +35,11 @@ from scipy import ndimage
 from scipy.spatial import cKDTree
 
 from . import shifting
+from .forces import kernel_fill
 from .kinds import FLUID, WALL
 from .neighbors import NeighborSearch, wrap_positions
 from .pressure import lattice_kernel_sum
 
-CHOICES = ("lattice", "relaxed")
 JITTER = 0.4  # random displacement per axis, in Δx
 RELAX_ITERATIONS = 100
 RELAX_COEFFICIENT = 0.5  # A of the relaxation shift (D = A h²)
@@ -105,7 +105,8 @@ def relax(setup, der, seed=0, iterations=RELAX_ITERATIONS, jitter=JITTER,
           coefficient=RELAX_COEFFICIENT):
     """Replace the liquid of ``setup`` (fluid rows first, :meth:`Setup.ordered`) by a relaxed
     disordered packing in place (module docstring).  Returns a dict of diagnostics: the
-    last step's largest shift and the liquid's kernel-sum spread, both in units named."""
+    last step's largest shift [Δx], the smallest and largest kernel fill of the relaxed
+    liquid (shell included) and the shell's point count."""
     if not 0.0 <= jitter < 0.5:
         raise ValueError(f"jitter must be in [0, 0.5) dx, got {jitter!r}")
     if int(iterations) < 0:
@@ -139,7 +140,6 @@ def relax(setup, der, seed=0, iterations=RELAX_ITERATIONS, jitter=JITTER,
         wrap_positions(x[:nf], lo, L)
         last = float(np.max(np.linalg.norm(dr, axis=1))) / dx
     indptr, indices = ns.build(x, need)
-    from .forces import kernel_fill
     fill = kernel_fill(x, nf, indptr, indices, box.lengths, h, dx ** d, ksum)
     setup.x[:nf] = x[:nf]
     return {"shift_last_dx": last, "fill_min": float(fill.min()), "fill_max": float(fill.max()),
