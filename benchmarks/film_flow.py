@@ -36,7 +36,9 @@ from isph.run import build, run
 
 H, RHO, MU, SIGMA = 0.5e-3, 1000.0, 0.005, 0.01419
 # (dx [m], sigma [N/m], g_x [m/s^2], h/dx, wall.wetting_model, start)
-CAL, EQ24, CAL_NORMAL = "calibrated", "eq24", "calibrated_normal"
+CAL, EQ24, CAL_NORMAL, CAL_SMOOTH = ("calibrated", "eq24", "calibrated_normal",
+                                     "calibrated_smooth")
+ADHESION = {CAL_NORMAL: "normal", CAL_SMOOTH: "smooth"}
 CASES = [(6.25e-5, 0.0, 1.0, 3.5, CAL, "lattice"),
          (6.25e-5, SIGMA, 1.0, 3.5, CAL, "lattice"), (6.25e-5, SIGMA, 2.0, 3.5, CAL, "lattice"),
          (6.25e-5, SIGMA, 5.0, 3.5, CAL, "lattice"),
@@ -56,7 +58,13 @@ CASES = [(6.25e-5, 0.0, 1.0, 3.5, CAL, "lattice"),
          (6.25e-5, SIGMA, 0.25, 3.75, EQ24, "lattice"),
          (6.25e-5, SIGMA, 0.25, 4.0, EQ24, "lattice"),
          (6.25e-5, SIGMA, 0.25, 4.25, EQ24, "lattice"),
-         (6.25e-5, SIGMA, 0.1, 3.75, CAL, "lattice")]
+         (6.25e-5, SIGMA, 0.1, 3.75, CAL, "lattice"),
+         # the calibrated wall with wall.adhesion: smooth (each wall particle's force
+         # averaged over 3 x 3 points of its cell): the paper's h/dx 3.5, which grips
+         (6.25e-5, SIGMA, 1.0, 3.5, CAL_SMOOTH, "lattice"),
+         (6.25e-5, SIGMA, 0.25, 3.5, CAL_SMOOTH, "lattice"),
+         (6.25e-5, SIGMA, 0.1, 3.5, CAL_SMOOTH, "lattice"),
+         (6.25e-5, SIGMA, 0.1, 3.75, CAL_SMOOTH, "lattice")]
 
 
 def film_config(dx, sigma, gx, h_ratio=3.5, wetting=CAL, packing="lattice"):
@@ -66,8 +74,8 @@ def film_config(dx, sigma, gx, h_ratio=3.5, wetting=CAL, packing="lattice"):
         "geometry.width": 2.5e-3, "geometry.depth": H, "gravity": [gx, -9.81],
         "fluid.sigma": sigma, "fluid.mu": MU, "fluid.rho": RHO,
         "numerics.pressure_gradient": "renormalised",
-        "wall.wetting_model": CAL if wetting == CAL_NORMAL else wetting,
-        "wall.adhesion": "normal" if wetting == CAL_NORMAL else "lattice",
+        "wall.wetting_model": CAL if wetting in ADHESION else wetting,
+        "wall.adhesion": ADHESION.get(wetting, "lattice"),
         "wall.contact_angle_deg": 30.0, "numerics.t_end": 0.15, "output.every": 0.005,
         "initial.packing": packing, "output.progress": False})
 
@@ -105,12 +113,16 @@ def run_film(cfg, path, start_from=None):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="results/diagnostics/film_flow.csv")
+    ap.add_argument("--only", default=None, help="run only the cases of this wall (e.g. "
+                    "calibrated_smooth) and merge their rows into --out")
     args = ap.parse_args(argv)
     set_threads(1)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         sheared = os.path.join(tmp, "film_sheared_source.h5")
         for dx, sigma, gx, hr, wet, start in CASES:
+            if args.only is not None and wet != args.only:
+                continue
             path = os.path.join(tmp, f"film_{dx}_{sigma}_{gx}_{hr}_{wet}_{start}.h5")
             if (dx, sigma, gx, hr, wet, start) == (6.25e-5, SIGMA, 5.0, 3.5, CAL, "lattice"):
                 path = sheared
@@ -129,6 +141,10 @@ def main(argv=None):
             rows.append(row)
             print(", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
                             for k, v in row.items()), flush=True)
+    if args.only is not None and os.path.exists(args.out):
+        with open(args.out, newline="") as fh:
+            old = list(csv.DictReader(fh))
+        rows = [r for r in old if r["wall"] != args.only] + rows
     os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)
     with open(args.out, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))

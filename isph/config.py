@@ -152,11 +152,17 @@ CORE: dict[str, Param] = {
                        "(Morris viscosity against walls at rest, the paper) or free_slip (no "
                        "viscous term with wall particles)", choices=("no_slip", "free_slip")),
     "wall.adhesion": Param("lattice", "choice", "-", "wall–liquid pair force: lattice (summed "
-                           "over the wall particles, the paper) or normal (experimental: its "
-                           "component along the wall normal only, no tangential grip from "
-                           "the wall lattice; isph/forces.py; the wetting calibration was "
-                           "measured with lattice; README: a capillary column falls with "
-                           "normal)", choices=("lattice", "normal")),
+                           "over the wall particles, the paper); normal (experimental: its "
+                           "component along the wall normal only; README: a capillary column "
+                           "falls with it); smooth (experimental: its normal part from the wall "
+                           "particles, its tangential part from the wall as the continuum of "
+                           "its cells, wall.adhesion_points^dim points each: no tangential "
+                           "grip from the lattice, the pull of the wall's edges kept; "
+                           "isph/forces.py). "
+                           "The wetting calibration was measured with lattice",
+                           choices=("lattice", "normal", "smooth")),
+    "wall.adhesion_points": Param(3, "int", "-", "points per axis of a wall particle's cell "
+                                  "for wall.adhesion smooth", lo=2, hi=6),
     "wall.strength_ratio": Param(None, "float", "-", "s_ls/s_ll set directly (overrides "
                                  "wall.contact_angle_deg; used by the wetting calibration)",
                                  lo=0, hi=2.0, lo_open=True, nullable=True),

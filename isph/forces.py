@@ -103,9 +103,53 @@ def _chunks(nnz):
     return 1 if nnz < _numba.PARALLEL_MIN_WORK else CHUNKS
 
 
+@njit
+def _smooth_wall_force(dx0, dx1, dx2, d, off, hc, scale):
+    """Σ over the points δ ∈ off^d of scale · F₁(|r − δ|; h = hc) (r − δ)/|r − δ|, r =
+    (dx0, dx1, dx2) from the wall particle to the fluid one; F₁ the cosine force of unit
+    strength.  :func:`_nonpressure_impl` (``wall.adhesion: smooth``)."""
+    f0 = 0.0
+    f1 = 0.0
+    f2 = 0.0
+    k = off.shape[0]
+    cut = Q_CUTOFF * hc
+    for a in range(k):
+        e0 = dx0 - off[a]
+        for b in range(k):
+            e1 = dx1 - off[b]
+            for c in range(k if d == 3 else 1):
+                e2 = dx2 - off[c] if d == 3 else 0.0
+                rr = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+                if rr < cut and rr > 0.0:
+                    f = scale * cos_half_pi(1.5 * (rr / hc)) / rr
+                    f0 += f * e0
+                    f1 += f * e1
+                    f2 += f * e2
+    return f0, f1, f2
+
+
+def smooth_wall(k, dx, h, dim):
+    """(offsets, c, amplitude) of ``wall.adhesion: smooth`` with k points per axis: the
+    offsets ((i + ½)/k − ½) Δx tile a wall particle's cell; c = 1 − δ_max/2h (δ_max the
+    farthest point from the cell's centre, (k−1)/2k · Δx √d), so that every point within
+    the shrunk range 2ch of a fluid particle belongs to a wall particle within 2h (the
+    neighbour list); amplitude c^−(d+2) keeps the work of adhesion of a continuum wall,
+    ∫ φ r^d dr, that the shrinking would lower.  k = 1: the lattice (no change)."""
+    if k < 1:
+        raise ValueError(f"wall.adhesion_points must be >= 1, got {k}")
+    if k == 1:
+        return _LATTICE_WALL, 1.0, 1.0
+    off = ((np.arange(k) + 0.5) / k - 0.5) * dx
+    c = 1.0 - (k - 1) / (2.0 * k) * dx * math.sqrt(dim) / (Q_CUTOFF * h)
+    if not c > 0.5:
+        raise ValueError(f"wall.adhesion smooth: h/dx = {h / dx:g} is too small for the cell "
+                         f"points (range factor {c:.3f})")
+    return off, c, c ** -(dim + 2)
+
+
 def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu, eps2,
                       s_ll, s_ls, g, out, buf, fdef, Lm, det_min, bound, ksum_full, fill_lo,
-                      fill_hi, wall_visc, wall_normal):
+                      fill_hi, wall_visc, wall_normal, wall_off, wall_c, wall_amp):
     """out[i] = a*_i for fluid i; out[i] = force on SOLID particle i (N); else 0.
     buf: (chunks, N, 3) scratch, (chunks, N, 10) when Lm or the fill weight is asked for.
     fdef: (nf, 3) — the wetting deficit of fluid i, the pair acceleration that the wall
@@ -119,8 +163,18 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
     (1 no-slip, 0 free-slip walls).  wall_normal: if True, the pair force of the WALL
     neighbours on fluid i is replaced by its component along the wall normal
     n_i = −Σ_wall ∇_iW_ib / |Σ_wall ∇_iW_ib| (``wall.adhesion: normal``); walls carry no
-    reaction, so no pair's momentum balance is broken."""
+    reaction, so no pair's momentum balance is broken.  wall_off: (k,) offsets [m]; if
+    k > 1 (``wall.adhesion: smooth``) the wall pair force on fluid i keeps its part along
+    n_i and takes its tangential part from the wall as the continuum of its cells: the
+    sum over WALL neighbours j of the mean over the k^d points x_j + δ, δ ∈ wall_off^d,
+    of wall_amp F(|r − δ|) with the range shrunk by wall_c < 1 (so that every point within
+    it belongs to a listed j).  The normal part stays the lattice's because the continuum
+    has no repulsive core: alone it lets the liquid into the wall."""
     n, d = x.shape
+    nsub = wall_off.shape[0]
+    wall_smooth = nsub > 1
+    hc = h * wall_c
+    wsub = wall_amp / nsub ** d
     nchunk = buf.shape[0]
     width = buf.shape[2]
     L0, L1, L2 = lengths[0], lengths[1], lengths[2]
@@ -161,6 +215,9 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
             wg0 = 0.0
             wg1 = 0.0
             wg2 = 0.0
+            sf0 = 0.0  # the continuum (cell-point) wall force on i (wall_smooth)
+            sf1 = 0.0
+            sf2 = 0.0
             for k in range(indptr[i], indptr[i + 1]):
                 j = indices[k]
                 if j < i:
@@ -177,18 +234,30 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
                     visc *= wall_visc
                 s = s_ll if kj == FLUID else s_ls
                 pf = 0.0
+                f0 = 0.0
+                f1 = 0.0
+                f2 = 0.0
                 if s != 0.0 and r > 0.0:
                     pf = pair_force_fast(r, h, s) / (m * r)
-                t0 = visc * (vi0 - vel[j, 0]) + pf * dx0
-                t1 = visc * (vi1 - vel[j, 1]) + pf * dx1
-                t2 = visc * (vi2 - vel[j, 2]) + pf * dx2 if d == 3 else 0.0
-                if wall_normal and kj == WALL:
-                    wf0 += pf * dx0
-                    wf1 += pf * dx1
-                    wf2 += pf * dx2
+                    f0 = pf * dx0
+                    f1 = pf * dx1
+                    f2 = pf * dx2
+                t0 = visc * (vi0 - vel[j, 0]) + f0
+                t1 = visc * (vi1 - vel[j, 1]) + f1
+                t2 = visc * (vi2 - vel[j, 2]) + f2 if d == 3 else 0.0
+                if (wall_normal or wall_smooth) and kj == WALL:
+                    wf0 += f0
+                    wf1 += f1
+                    wf2 += f2
                     wg0 += fr * dx0
                     wg1 += fr * dx1
                     wg2 += fr * dx2
+                    if wall_smooth and s != 0.0:
+                        c0, c1, c2 = _smooth_wall_force(dx0, dx1, dx2, d, wall_off, hc,
+                                                        s * wsub / m)
+                        sf0 += c0
+                        sf1 += c1
+                        sf2 += c2
                 if want_def and kj != FLUID and r > 0.0:
                     fd = pair_force_fast(r, h, sdef) / (m * r)
                     def0 += fd * dx0
@@ -225,16 +294,17 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
                         b[j, 7] += e12
                         b[j, 8] += e22
                         b[j, 9] += wk
-            if wall_normal:
+            if wall_normal or wall_smooth:
                 gg = math.sqrt(wg0 * wg0 + wg1 * wg1 + wg2 * wg2)
-                if gg > 0.0:  # keep the normal part of the wall pair force only
-                    n0 = wg0 / gg
+                if gg > 0.0:  # keep the normal part of the wall pair force; smooth: the
+                    n0 = wg0 / gg  # continuum's tangential part added
                     n1 = wg1 / gg
                     n2 = wg2 / gg
                     fn = wf0 * n0 + wf1 * n1 + wf2 * n2
-                    acc0 += fn * n0 - wf0
-                    acc1 += fn * n1 - wf1
-                    acc2 += fn * n2 - wf2
+                    sn = sf0 * n0 + sf1 * n1 + sf2 * n2
+                    acc0 += fn * n0 - wf0 + sf0 - sn * n0
+                    acc1 += fn * n1 - wf1 + sf1 - sn * n1
+                    acc2 += fn * n2 - wf2 + sf2 - sn * n2
             b[i, 0] += acc0
             b[i, 1] += acc1
             b[i, 2] += acc2
@@ -293,7 +363,8 @@ _NONPRESSURE = dual(_nonpressure_impl)
 
 def _nonpressure(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu, eps2,
                  s_ll, s_ls, g, out, fdef=None, Lm=None, ksum_full=0.0, fill=DEFICIT_FILL,
-                 det_min=0.05, bound=True, wall_slip=False, wall_normal=False):
+                 det_min=0.05, bound=True, wall_slip=False, wall_normal=False,
+                 wall_smooth=None):
     """Non-pressure accelerations (see module docstring) into ``out`` (N, d); with
     ``fdef`` (nf, 3) also each fluid particle's wetting deficit, weighted by its kernel
     fill if ``ksum_full`` > 0 (the full lattice's kernel sum; :func:`deficit_fill_weight`);
@@ -302,8 +373,14 @@ def _nonpressure(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu, e
     (:func:`_nonpressure_impl`).  ``wall_slip``: drop the viscous term of the pairs with
     wall particles (free-slip walls; default no-slip, the wall particles at rest).
     ``wall_normal``: keep only the wall-normal part of the wall pair force on each fluid
-    particle (``wall.adhesion: normal``; :func:`_nonpressure_impl`)."""
+    particle (``wall.adhesion: normal``; :func:`_nonpressure_impl`).  ``wall_smooth``:
+    (offsets, c, amplitude) of :func:`smooth_wall` (``wall.adhesion: smooth``) or None."""
     nnz = indptr[nf]
+    off, wc, wa = _LATTICE_WALL, 1.0, 1.0
+    if wall_smooth is not None:
+        off, wc, wa = wall_smooth
+        if wall_normal:
+            raise ValueError("wall_normal and wall_smooth exclude each other")
     if fdef is None:
         fdef = _NO_DEFICIT
         ksum_full = 0.0
@@ -321,11 +398,13 @@ def _nonpressure(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu, e
     _NONPRESSURE(nnz // 2, x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu,
                  eps2, s_ll, s_ls, g, out, buf, fdef, Lm, float(det_min), bool(bound),
                  float(ksum_full), float(lo), float(hi), 0.0 if wall_slip else 1.0,
-                 bool(wall_normal))
+                 bool(wall_normal), np.ascontiguousarray(off, dtype=np.float64), float(wc),
+                 float(wa))
 
 
 _NO_DEFICIT = np.zeros((1, 3))  # (1, 3): "not asked for" (never written)
 _NO_RENORM = np.zeros((1, 3, 3))  # (1, 3, 3): "not asked for" (never written)
+_LATTICE_WALL = np.zeros(1)  # one point per wall particle: the lattice wall
 
 
 @njit

@@ -141,6 +141,9 @@ class Simulation:
         self.shift_max = 0.0
         self.wall_slip = cfg["wall.slip"] == "free_slip"
         self.wall_normal = cfg["wall.adhesion"] == "normal"
+        self.wall_smooth = (forces.smooth_wall(cfg["wall.adhesion_points"], self.der.dx,
+                                               self.der.h, self.dim)
+                            if cfg["wall.adhesion"] == "smooth" else None)
         # wetting deficit per fluid particle (numerics.wall_pressure: deficit), else None
         self.fdef = (np.zeros((self.nf, 3)) if cfg["numerics.wall_pressure"] == "deficit"
                      else None)
@@ -194,7 +197,7 @@ class Simulation:
                             d.s_ll, d.s_ls, d.g, out, fdef=self.fdef,
                             Lm=self._Lm if self.renormalise else None,
                             ksum_full=self.ppe.ksum_full, wall_slip=self.wall_slip,
-                            wall_normal=self.wall_normal)
+                            wall_normal=self.wall_normal, wall_smooth=self.wall_smooth)
         return out
 
     def _pressure_acc(self, p):

@@ -64,7 +64,7 @@ def test_contact_angle_out_of_range(theta):
     ({"dim": 3}, "dim"),  # elliptical drop is 2D only
     ({"scene": "nope"}, "scene"),
     ({"numerics.ppe_maxiter": 2.5}, "numerics.ppe_maxiter"),
-    ({"wall.adhesion": "smooth"}, "wall.adhesion"),
+    ({"wall.adhesion": "sticky"}, "wall.adhesion"),
     ({"initial.packing": "random"}, "initial.packing"),
 ])
 def test_named_errors(over, key):

@@ -13,7 +13,7 @@ import numba
 import numpy as np
 import pytest
 
-from isph import capillary, forces, kernels, neighbors, pressure
+from isph import capillary, config, forces, kernels, neighbors, pressure
 from isph._numba import FLAGS
 from isph.kinds import FLUID, SOLID, WALL
 from isph.neighbors import Box, NeighborSearch, brute_force_neighbors
@@ -122,8 +122,20 @@ def _fr(r, h, d):
     return np.array([kernels.dw_over_r(a, h, d) for a in r])
 
 
+def _ref_smooth_wall(ri, h, s, m, smooth):
+    """The continuum (cell-point) wall force on a fluid particle at r_i − x_j = ri (rows
+    of wall neighbours): every point x_j + δ by itself, brute force."""
+    off, c, amp = smooth
+    d = ri.shape[1]
+    pts = np.stack(np.meshgrid(*([off] * d), indexing="ij"), -1).reshape(-1, d)
+    e = (ri[:, None, :] - pts[None, :, :]).reshape(-1, d)
+    rr = np.linalg.norm(e, axis=1)
+    F = np.array([capillary.pair_force(a, c * h, s) for a in rr])
+    return (amp / len(pts) * (F / (m * rr))[:, None] * e).sum(0)
+
+
 def _ref_nonpressure(x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, eps2, s_ll, s_ls, g,
-                     wall_visc=1.0, wall_normal=False):
+                     wall_visc=1.0, wall_normal=False, wall_smooth=None):
     n, d = x.shape
     out = np.zeros_like(x)
     for i in range(n):
@@ -144,6 +156,13 @@ def _ref_nonpressure(x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, eps2, s_ll, s
             n_hat = gradw / np.linalg.norm(gradw)
             fw = terms[wall].sum(0)
             terms = np.concatenate([terms[~wall], [np.dot(fw, n_hat) * n_hat]])
+        if wall_smooth is not None and kind[i] == FLUID and wall.any():
+            gradw = (fr[wall][:, None] * r[wall]).sum(0)
+            n_hat = gradw / np.linalg.norm(gradw)
+            fw = terms[wall].sum(0)
+            fs = _ref_smooth_wall(r[wall], h, s_ls, m, wall_smooth)
+            terms = np.concatenate([terms[~wall], [np.dot(fw, n_hat) * n_hat
+                                                   + fs - np.dot(fs, n_hat) * n_hat]])
         acc = (visc[:, None] * (v[i] - v[js])).sum(0) + terms.sum(0)
         out[i] = acc + g if kind[i] == FLUID else m * acc
     return out
@@ -265,6 +284,98 @@ def test_normal_wall_adhesion_on_a_flat_wall_removes_only_the_tangential_grip():
 
 
 @pytest.mark.parametrize("dim", [2, 3])
+def test_smooth_wall_adhesion_matches_its_row_reference(dim):
+    """wall.adhesion: smooth — the wall pair force on a fluid row keeps its part along
+    n = −Σ_wall ∇W/|·| and takes its tangential part from the cell points of the wall
+    neighbours (brute-force reference); rows without wall neighbours and the solids'
+    reactions are bitwise those of the lattice wall."""
+    x, v, kind, nf, ip, ind, L, h, dx, _ = _scene(dim, False)
+    V, rho, mu = dx ** dim, 1000.0, 0.3
+    m = rho * V
+    g = np.array([0.0] * (dim - 1) + [-9.81])
+    args = (x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, (0.01 * h) ** 2, 0.7, 0.4, g)
+    smooth = forces.smooth_wall(3, dx, h, dim)
+    ref = _ref_nonpressure(*args, wall_smooth=smooth)
+    got = np.empty_like(x)
+    forces._nonpressure(*args, got, wall_smooth=smooth)
+    lat = np.empty_like(x)
+    forces._nonpressure(*args, lat)
+    assert np.abs(got - ref).max() < 1e-12 * np.abs(ref).max()
+    touches = np.array([np.any(kind[ind[ip[i]:ip[i + 1]]] == WALL) for i in range(nf)])
+    differ = np.any(got[:nf] != lat[:nf], axis=1)
+    assert touches.any() and differ.any() and not np.any(differ & ~touches)
+    assert np.array_equal(got[nf:], lat[nf:])
+
+
+def _one_particle_wall_force(xf, wall, h, **kw):
+    x = np.concatenate([[xf], wall])
+    kind = np.concatenate([[FLUID], np.full(len(wall), WALL)]).astype(np.int8)
+    box = Box([-60, -60], [60, 60], [False, False], 2)
+    ip, ind = neighbors.build_neighbors(x, kind == FLUID, box, 2 * h)
+    a = np.empty_like(x)
+    forces._nonpressure(x, np.zeros_like(x), kind, 1, ip, ind, box.lengths, h, 1.0, 1.0, 1.0,
+                        0.0, 1e-4, 1.0, 1.0, np.zeros(2), a, **kw)
+    return a[0]
+
+
+def test_smooth_wall_adhesion_removes_the_grip_and_keeps_the_edge_pull():
+    """Flat square-lattice wall: the tangential force on a liquid particle displaced
+    along it (the grip) falls ≥ 8× with the 3 × 3 cell points and ≥ 30× with 4 × 4
+    (measured 9.8× / 43× at 0.6 Δx above the top row; lattice 0.094 s/m), the force
+    normal to it stays the lattice's.  The end of a plate 7 Δx thick (a capillary plate's bottom):
+    the force along the plate, integrated over a line of liquid beside its end, stays
+    within 3 % of the lattice wall's (measured −1.3 %), where wall.adhesion: normal loses
+    a quarter of it (−25 %, the capillary column falls: README)."""
+    dx, h = 1.0, 3.5
+    flat = np.array([[i + 0.5, -j - 0.5] for i in range(-14, 14) for j in range(8)], float)
+    sm3 = forces.smooth_wall(3, dx, h, 2)
+    sm4 = forces.smooth_wall(4, dx, h, 2)
+    grip = {}
+    for name, kw in (("lattice", {}), ("k3", {"wall_smooth": sm3}), ("k4", {"wall_smooth": sm4})):
+        a = np.array([_one_particle_wall_force(np.array([s, 0.6]), flat, h, **kw)
+                      for s in np.linspace(0.0, 1.0, 21)])
+        grip[name] = np.abs(a[:, 0]).max()
+        if name == "lattice":
+            normal = a[:, 1]
+        else:
+            # along n the lattice's to round-off; n tilts off the y axis by the kernel
+            # sum's corrugation, so y differs by that tilt × the tangential part (5e-8)
+            assert np.abs(a[:, 1] - normal).max() < 1e-5 * np.abs(normal).max()
+    assert grip["lattice"] > 0.05
+    assert grip["k3"] < grip["lattice"] / 8
+    assert grip["k4"] < grip["lattice"] / 30
+    plate = np.array([[i + 0.5, j + 0.5] for i in range(7) for j in range(40)], float)
+    ys = np.arange(-8.0, 12.0, 0.05)
+    pull = {}
+    for name, kw in (("lattice", {}), ("normal", {"wall_normal": True}),
+                     ("smooth", {"wall_smooth": sm3})):
+        pull[name] = sum(_one_particle_wall_force(np.array([-1.0, y]), plate, h, **kw)[1]
+                         for y in ys)
+    assert pull["lattice"] > 0
+    assert abs(pull["smooth"] / pull["lattice"] - 1) < 0.03
+    assert pull["normal"] / pull["lattice"] < 0.9
+
+
+def test_smooth_wall_parameters():
+    off, c, amp = forces.smooth_wall(3, 0.1, 0.35, 2)
+    np.testing.assert_allclose(off, [-1 / 30, 0.0, 1 / 30], atol=1e-15)
+    # the farthest cell point, (1/3)·Δx·√2 from the centre, stays inside 2h: 2ch + δ = 2h
+    assert 2 * c * 0.35 + (1 / 3) * 0.1 * math.sqrt(2) == pytest.approx(2 * 0.35)
+    assert amp == pytest.approx(c ** -4)
+    off1, c1, a1 = forces.smooth_wall(1, 0.1, 0.35, 3)
+    assert len(off1) == 1 and c1 == 1.0 and a1 == 1.0
+    with pytest.raises(ValueError, match="too small"):
+        forces.smooth_wall(6, 1.0, 0.6, 3)   # range factor 0.40
+
+
+@pytest.mark.parametrize("k", [1, 7, 2.5, "x"])
+def test_bad_adhesion_points_names_the_key(k):
+    with pytest.raises(config.ConfigError, match="wall.adhesion_points"):
+        config.resolve({"scene": "sessile_drop", "wall": {"adhesion": "smooth",
+                                                          "adhesion_points": k}})
+
+
+@pytest.mark.parametrize("dim", [2, 3])
 @pytest.mark.parametrize("periodic", [False, True])
 def test_symmetric_force_kernels_match_row_references(dim, periodic):
     x, v, kind, nf, ip, ind, L, h, dx, gw = _scene(dim, periodic)
@@ -297,7 +408,8 @@ def test_symmetric_force_kernels_match_row_references(dim, periodic):
             fdef = np.full((nf, 3), np.nan)
             forces._NONPRESSURE[variant](x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, eps2,
                                          s_ll, s_ls, g, out, buf, fdef, forces._NO_RENORM,
-                                         0.05, True, 0.0, 0.85, 0.95, 1.0, False)
+                                         0.05, True, 0.0, 0.85, 0.95, 1.0, False,
+                                         forces._LATTICE_WALL, 1.0, 1.0)
             assert np.abs(out - ref).max() < 1e-12 * np.abs(ref).max()
             assert np.abs(fdef[:, :dim] - refd).max() < 1e-12 * np.abs(refd).max()
             assert np.all(fdef[:, dim:] == 0.0)
@@ -308,7 +420,8 @@ def test_symmetric_force_kernels_match_row_references(dim, periodic):
             fdw = np.full((nf, 3), np.nan)
             forces._NONPRESSURE[variant](x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, eps2,
                                          s_ll, s_ls, g, out2, np.empty((nchunk, len(x), 10)),
-                                         fdw, Lf, 0.05, True, ksum, 0.85, 0.95, 1.0, False)
+                                         fdw, Lf, 0.05, True, ksum, 0.85, 0.95, 1.0, False,
+                                         forces._LATTICE_WALL, 1.0, 1.0)
             assert np.array_equal(out2, out)
             assert np.abs(Lf - refL).max() < 1e-12 * np.abs(refL).max()
             assert np.abs(fdw - refw).max() < 1e-12 * np.abs(refd).max()
