@@ -45,6 +45,17 @@ force is the exact reaction of every pair force.  Rows are split into a fixed nu
 of chunks (by problem size, never by thread count, so results do not depend on the
 number of threads); each chunk accumulates into its own buffer, summed afterwards in
 chunk order: no races, deterministic.
+
+Wall adhesion (``wall.adhesion``).  ``lattice`` (the paper): F_ls summed over the wall
+particles.  Its tangential part along a flat wall is the lattice's corrugation, which
+holds a liquid film at rest below a yield stress (benchmarks/film_flow.py).  ``normal``:
+only the part along n = −Σ_wall ∇W/|·| (no grip; but at a plate's end n turns and half
+the pull that holds a capillary column is lost).  ``smooth``: the normal part of the
+lattice sum plus the tangential part of the wall as the continuum of its cells, each wall
+particle's force the mean over k^d points of its cell (:func:`smooth_wall`): the flat
+wall's grip falls 10× (k 3) to 40× (k 4), the end's pull stays within 1.3 %
+(tests/test_speed_kernels.py).  The normal part stays the lattice's because a continuum
+wall has no repulsive core of the cosine force: alone it lets the liquid in.
 """
 import math
 

@@ -12,7 +12,9 @@ Measured (session 13; t = 0.15 s): h/Δx 3.75 → 1.17 U_N; h/Δx 3.5 (the paper
 rise) → −0.005 U_N (it does not flow below 0.0022–0.0044 σ/Δx, and neither does a relaxed
 disordered start, 0.01 U_N; Eq. 24's weaker wall lets go between 0.0011 and 0.0022 σ/Δx),
 h/Δx 3.0 → 0.52 U_N.  That yield is why a capillary column at h/Δx 3.5 stops wherever it
-arrives (README).  About 8 s a run on one core.
+arrives (README).  With ``wall.adhesion: smooth`` (the wall's tangential force from the
+continuum of its cells, isph/forces.py; session 14) the h/Δx 3.5 film flows: 0.99 U_N at
+0.15 s, and 0.84 U_N at a tenth of the stress.  About 8 s a run on one core.
 """
 import numpy as np
 import pytest
@@ -24,15 +26,16 @@ from isph.run import run
 H, RHO, MU, SIGMA, GX = 0.5e-3, 1000.0, 0.005, 0.01419, 1.0
 
 
-def _film_velocity(tmp_path, h_ratio):
+def _film_velocity(tmp_path, h_ratio, adhesion="lattice"):
     cfg = config.resolve({"scene": "hydrostatic_tank", "dim": 2}, {
         "numerics.dx": 6.25e-5, "numerics.h_ratio": h_ratio, "geometry.periodic_x": True,
         "geometry.width": 2.5e-3, "geometry.depth": H, "gravity": [GX, -9.81],
         "fluid.sigma": SIGMA, "fluid.mu": MU, "fluid.rho": RHO,
         "numerics.pressure_gradient": "renormalised", "wall.wetting_model": "calibrated",
-        "wall.contact_angle_deg": 30.0, "numerics.t_end": 0.1, "output.every": 0.01,
+        "wall.contact_angle_deg": 30.0, "wall.adhesion": adhesion,
+        "numerics.t_end": 0.1, "output.every": 0.01,
         "output.progress": False})
-    path = tmp_path / f"film{h_ratio}.h5"
+    path = tmp_path / f"film{h_ratio}_{adhesion}.h5"
     status = run(cfg, out=str(path), progress=False)[0]
     assert status == "ok"
     last = list(read_frames(str(path)))[-1]
@@ -48,3 +51,8 @@ def test_film_flows_under_a_small_wall_stress_at_h375(tmp_path):
                    "film: U/U_N -0.005 at 0.0022 sigma/dx (flows at 0.0044: 1.29); README")
 def test_film_flows_under_a_small_wall_stress_at_h35(tmp_path):
     assert _film_velocity(tmp_path, 3.5) > 0.8
+
+
+def test_film_flows_at_h35_on_the_smooth_wall(tmp_path):
+    """The grip is the wall lattice's: the same film on wall.adhesion smooth flows."""
+    assert _film_velocity(tmp_path, 3.5, "smooth") > 0.8
