@@ -285,6 +285,14 @@ capillary_rise:                # Table 1: rise in a 2D slot, theta = 30 deg
       - {<<: *rise_isph, name: w0.50mm_cal375_above, geometry.width: 0.5e-3,
          initial.column_height: 5.4e-3, numerics.h_ratio: 3.75, numerics.shifting: 0.5,
          numerics.t_end: 0.2}
+      # the paper's h/dx 3.5 on wall.adhesion smooth (the wall's tangential force from the
+      # continuum of its cells: no grip; session 14, README), bracketed the same way
+      - {<<: *rise_isph, name: w0.50mm_smooth_below, geometry.width: 0.5e-3,
+         initial.column_height: 4.2e-3, wall.adhesion: smooth, numerics.shifting: 0.5,
+         numerics.t_end: 0.2}
+      - {<<: *rise_isph, name: w0.50mm_smooth_above, geometry.width: 0.5e-3,
+         initial.column_height: 5.4e-3, wall.adhesion: smooth, numerics.shifting: 0.5,
+         numerics.t_end: 0.2}
     threads: 8
     mem_mb: 8000
     runtime: 1440
