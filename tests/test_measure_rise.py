@@ -248,3 +248,39 @@ def test_meniscus_fit_ignores_strips_outside_the_slot_and_checks_input():
         meniscus_fit(xs, top, 0.5 * w, -0.5 * w, dx)
     with pytest.raises(ValueError, match="top"):
         meniscus_fit(xs, np.where(xs > 0, np.nan, top), -0.5 * w, 0.5 * w, dx)
+
+
+def test_relaxation_fit_recovers_a_common_equilibrium_and_time():
+    """Two columns relaxing from either side towards e_eq = −0.07 with τ = 0.12 s (and a
+    small oscillation on top): the joint fit recovers both within its standard errors."""
+    from isph.measure.rise import relaxation_fit
+    t = np.arange(0.0, 0.2, 0.005)
+    wob = 0.003 * np.sin(2 * np.pi * t / 0.03)
+    runs = [(t, -0.07 - 0.12 * np.exp(-t / 0.12) + wob),
+            (t, -0.07 + 0.09 * np.exp(-t / 0.12) - wob)]
+    f = relaxation_fit(runs, t0=0.03)
+    assert abs(f["e_eq"] + 0.07) < max(3 * f["e_eq_se"], 2e-3)
+    assert abs(f["tau_s"] - 0.12) < max(3 * f["tau_se_s"], 0.01)
+    assert f["rms_residual"] < 0.004
+    # exact data: exact answer
+    g = relaxation_fit([(t, -0.07 - 0.12 * np.exp(-t / 0.12))], t0=0.0)
+    assert g["e_eq"] == pytest.approx(-0.07, abs=1e-8)
+    assert g["tau_s"] == pytest.approx(0.12, rel=1e-6)
+
+
+@pytest.mark.parametrize("bad", ["short", "nan", "shape"])
+def test_relaxation_fit_refuses_bad_series(bad):
+    from isph.measure.rise import relaxation_fit
+    t = np.arange(0.0, 0.1, 0.01)
+    e = -0.1 * np.exp(-t / 0.05)
+    if bad == "short":
+        runs, msg = [(t, e)], "fewer than 3 frames"
+        t0 = 0.085
+    elif bad == "nan":
+        e = e.copy()
+        e[3] = np.nan
+        runs, msg, t0 = [(t, e)], "e", 0.0
+    else:
+        runs, msg, t0 = [(t, e[:-1])], "equal length", 0.0
+    with pytest.raises(ValueError, match=msg):
+        relaxation_fit(runs, t0=t0)

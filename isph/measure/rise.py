@@ -342,3 +342,52 @@ def rise_height(x_liquid, slot_x0, slot_x1, dx, outside=None, *, centre_halfwidt
             "tail_amplitude": amplitude, "meniscus_bottom": bottom,
             "mean_column": mean_column, "area_height": area_height, "slot_fill": fill,
             "contact_line": contact, "width": w}
+
+
+def relaxation_fit(runs, t0=0.0):
+    """Joint relaxation fit of capillary columns of one setting started at different
+    heights: e_k(t) = e_eq + A_k exp(−(t − t0)/τ) for t ≥ t0, one e_eq and τ for all runs.
+
+    ``runs``: [(t [s], e)] with e the height error h/h_Jurin − 1 of each frame.  A
+    column free to move approaches its equilibrium viscously, Δh ∝ exp(−t/τ) with
+    τ ≈ 12 μ h/(ρ g w²) in a no-slip slot; a column held by a yield stress does not (τ
+    runs away, the residual grows).  Returns dict e_eq, e_eq_se, tau_s, tau_se_s (standard
+    errors from the Jacobian, scaled by the residual), rms_residual, t0.  An estimate of
+    where the runs are heading, not a measurement of where they are.
+    """
+    import math
+
+    from scipy.optimize import least_squares
+
+    t0 = float(t0)
+    data = []
+    for t, e in runs:
+        t, e = np.asarray(t, float), np.asarray(e, float)
+        if t.shape != e.shape or t.ndim != 1:
+            raise ValueError("each run must be two 1-D arrays of equal length (t, e)")
+        _check_finite(t, "t")
+        _check_finite(e, "e")
+        keep = t >= t0
+        if keep.sum() < 3:
+            raise ValueError(f"fewer than 3 frames at t >= t0 = {t0} s in a run")
+        data.append((t[keep] - t0, e[keep]))
+    if len(data) < 1:
+        raise ValueError("no runs")
+
+    def resid(p):
+        tau = math.exp(p[1])
+        return np.concatenate([p[0] + a * np.exp(-t / tau) - e
+                               for (t, e), a in zip(data, p[2:])])
+
+    span = max(t[-1] for t, _ in data)
+    p0 = [np.mean([e[-1] for _, e in data]), math.log(max(span, 1e-9) / 2)]
+    p0 += [e[0] - e[-1] for _, e in data]
+    r = least_squares(resid, p0)
+    dof = max(1, len(r.fun) - len(r.x))
+    s2 = float(r.fun @ r.fun) / dof
+    cov = np.linalg.pinv(r.jac.T @ r.jac) * s2
+    tau = math.exp(r.x[1])
+    return {"e_eq": float(r.x[0]), "e_eq_se": float(math.sqrt(cov[0, 0])),
+            "tau_s": tau, "tau_se_s": float(tau * math.sqrt(cov[1, 1])),
+            "rms_residual": float(math.sqrt(s2)), "t0": t0}
+
