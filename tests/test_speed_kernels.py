@@ -230,25 +230,29 @@ def test_free_slip_walls_drop_only_the_wall_viscous_term(dim):
 
 
 @pytest.mark.parametrize("dim", [2, 3])
-def test_normal_wall_adhesion_keeps_only_the_wall_normal_pair_force(dim):
+@pytest.mark.parametrize("mode", ["normal", "smooth"])
+def test_wall_adhesion_kernels_match_their_row_references(dim, mode):
     """wall.adhesion: normal — the wall pair force on a fluid row is replaced by its part
-    along n = −Σ_wall ∇W/|·|: the kernel matches that row reference; rows without wall
-    neighbours and the solids' reactions are unchanged; on a flat lattice wall the change
-    is tangential only (the lattice's corrugation), so the normal components agree."""
+    along n = −Σ_wall ∇W/|·|; smooth — that part plus the tangential part of the force
+    of the wall neighbours' cell points (brute force).  The kernel matches the row
+    reference; rows without wall neighbours and the solids' reactions are bitwise those
+    of the lattice wall."""
     x, v, kind, nf, ip, ind, L, h, dx, _ = _scene(dim, False)
     V, rho, mu = dx ** dim, 1000.0, 0.3
     m = rho * V
     g = np.array([0.0] * (dim - 1) + [-9.81])
     args = (x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, (0.01 * h) ** 2, 0.7, 0.4, g)
-    ref = _ref_nonpressure(*args, wall_normal=True)
+    kw = ({"wall_normal": True} if mode == "normal"
+          else {"wall_smooth": forces.smooth_wall(3, dx, h, dim)})
+    ref = _ref_nonpressure(*args, **kw)
     got = np.empty_like(x)
-    forces._nonpressure(*args, got, wall_normal=True)
+    forces._nonpressure(*args, got, **kw)
     lat = np.empty_like(x)
     forces._nonpressure(*args, lat)
     assert np.abs(got - ref).max() < 1e-12 * np.abs(ref).max()
     touches = np.array([np.any(kind[ind[ip[i]:ip[i + 1]]] == WALL) for i in range(nf)])
     differ = np.any(got[:nf] != lat[:nf], axis=1)
-    assert touches.any() and not np.any(differ & ~touches)
+    assert touches.any() and differ.any() and not np.any(differ & ~touches)
     assert np.array_equal(got[nf:], lat[nf:])
 
 
@@ -281,30 +285,6 @@ def test_normal_wall_adhesion_on_a_flat_wall_removes_only_the_tangential_grip():
     assert abs(nor1[0]) < 1e-2 * abs(lat1[0])
     assert abs(nor1[1] - lat1[1]) < 1e-3 * abs(lat1[1])
     assert abs(lat0[0]) < 1e-12 and abs(nor0[0]) < 1e-12   # on the symmetry line: none
-
-
-@pytest.mark.parametrize("dim", [2, 3])
-def test_smooth_wall_adhesion_matches_its_row_reference(dim):
-    """wall.adhesion: smooth — the wall pair force on a fluid row keeps its part along
-    n = −Σ_wall ∇W/|·| and takes its tangential part from the cell points of the wall
-    neighbours (brute-force reference); rows without wall neighbours and the solids'
-    reactions are bitwise those of the lattice wall."""
-    x, v, kind, nf, ip, ind, L, h, dx, _ = _scene(dim, False)
-    V, rho, mu = dx ** dim, 1000.0, 0.3
-    m = rho * V
-    g = np.array([0.0] * (dim - 1) + [-9.81])
-    args = (x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, (0.01 * h) ** 2, 0.7, 0.4, g)
-    smooth = forces.smooth_wall(3, dx, h, dim)
-    ref = _ref_nonpressure(*args, wall_smooth=smooth)
-    got = np.empty_like(x)
-    forces._nonpressure(*args, got, wall_smooth=smooth)
-    lat = np.empty_like(x)
-    forces._nonpressure(*args, lat)
-    assert np.abs(got - ref).max() < 1e-12 * np.abs(ref).max()
-    touches = np.array([np.any(kind[ind[ip[i]:ip[i + 1]]] == WALL) for i in range(nf)])
-    differ = np.any(got[:nf] != lat[:nf], axis=1)
-    assert touches.any() and differ.any() and not np.any(differ & ~touches)
-    assert np.array_equal(got[nf:], lat[nf:])
 
 
 def _one_particle_wall_force(xf, wall, h, **kw):
