@@ -241,6 +241,9 @@ def test_rise_metric_on_a_flat_column(tmp_path):
     assert r["paper_sph"] == pytest.approx(5.12e-3)
     # 8 strips across the slot: too few to fit a meniscus (MENISCUS_MIN_STRIPS)
     assert r["meniscus_theta_deg"] is None and r["sigma_meniscus"] is None
+    # the flat reservoir meets the plates' outer faces at its own level: 90°
+    assert r["outer_contact_height"] == pytest.approx(0.0, abs=1e-9)
+    assert r["outer_theta_deg"] == pytest.approx(90.0, abs=1e-3)
 
 
 def test_rise_metric_splits_a_meniscus_into_angle_and_tension(tmp_path):

@@ -284,3 +284,23 @@ def test_relaxation_fit_refuses_bad_series(bad):
         runs, msg, t0 = [(t, e[:-1])], "equal length", 0.0
     with pytest.raises(ValueError, match=msg):
         relaxation_fit(runs, t0=t0)
+
+
+def test_outer_contact_reads_the_single_plate_meniscus_angle():
+    """h_c = l_c √(2(1 − sin θ)) (Landau & Lifshitz §61): liquid whose top beside both
+    outer faces stands at that height above the level gives θ back; a depression gives
+    θ > 90°; a contact line above √2 l_c has no angle."""
+    from isph.measure.rise import outer_contact
+    dx, lc, level = 1e-5, 1.2e-3, 0.8e-3
+    for theta in (30.0, 60.0, 120.0):
+        hc = np.sign(90.0 - theta) * lc * np.sqrt(2 * (1 - np.sin(np.radians(theta))))
+        top = level + hc - 0.5 * dx  # highest particle centre
+        x = np.array([[-2.0e-3 - 0.5 * dx, top], [-2.0e-3 - 0.5 * dx, top - dx],
+                      [2.0e-3 + 0.5 * dx, top], [2.0e-3 + 0.5 * dx, top - 3 * dx],
+                      [0.0, level]])
+        h, th = outer_contact(x, -2.0e-3, 2.0e-3, dx, level, lc)
+        assert h == pytest.approx(hc, abs=1e-12)
+        assert th == pytest.approx(theta, abs=1e-9)
+    x = np.array([[-2.0e-3 - 0.5 * dx, level + 2 * lc], [2.0e-3 + 0.5 * dx, level + 2 * lc]])
+    assert outer_contact(x, -2.0e-3, 2.0e-3, dx, level, lc)[1] is None
+    assert outer_contact(x[:1].repeat(2, 0), -2.0e-3, 2.0e-3, dx, level, lc) == (None, None)

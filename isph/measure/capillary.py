@@ -413,6 +413,10 @@ def measure_rise(path, max_frames=60):
         for a flat meniscus)
     meniscus_theta_range_deg : (min, max) of θ_m over margins of 0, 1, 2 Δx (the fit's
         sensitivity to the strips next to the plates)
+    outer_contact_height, outer_theta_deg : the reservoir's contact line on the plates'
+        outer faces above outer_level [m] (last frame), and the angle it implies on a
+        single vertical plate, h_c = l_c √(2(1 − sin θ)) (:func:`~isph.measure.rise.
+        outer_contact`): the vertical wall's apparent angle, free of the slot
     """
     from ..scenes.capillary_rise import exact, layout
     cfg, der, frames = _load(path)
@@ -446,6 +450,8 @@ def measure_rise(path, max_frames=60):
     late_idx = np.flatnonzero(tt >= LATE_FRACTION * t_last)
     men = _meniscus([xl[k] for k in late_idx], [hs[k]["outer_level"] for k in late_idx], w,
                     der, lay["g"])
+    hc, th_out = _rise.outer_contact(xl[-1], -0.5 * w - t_pl, 0.5 * w + t_pl, der.dx,
+                                     last["outer_level"], lc)
     out = {"height_bottom": _num(last["meniscus_bottom"]), "height_mean": _num(last["mean_column"]),
            "height_contact": _num(last["contact_line"]),
            "jurin_bottom": _num(ex["height_bottom"]), "jurin_mean": _num(ex["height_mean"]),
@@ -465,7 +471,8 @@ def measure_rise(path, max_frames=60):
            "heights_bottom": _nums([h["meniscus_bottom"] for h in hs]),
            "drift_mean": _num(drift),
            "paper_analytic": row[0] * 1e-3 if row else None,
-           "paper_sph": row[1] * 1e-3 if row else None, **men}
+           "paper_sph": row[1] * 1e-3 if row else None,
+           "outer_contact_height": _num(hc), "outer_theta_deg": _num(th_out), **men}
     out.update(measure_status(path))
     return out
 

@@ -237,6 +237,36 @@ def meniscus_fit(xs, top, slot_x0, slot_x1, dx, margin=1.0):
             "at_bound": bool(abs(k) >= kmax * (1.0 - 1e-6))}
 
 
+def outer_contact(x_liquid, face_lo, face_hi, dx, level, capillary_length):
+    """The outer menisci: where the reservoir meets the plates' outer faces.
+
+    The contact line on the outer face of a single vertical plate stands
+    h_c = l_c √(2 (1 − sin θ)) above the far-field level (σ κ = ρ g z integrated once
+    along the 2D meniscus, exact; Landau & Lifshitz, Fluid Mechanics §61, problem 1, with
+    a² = 2 l_c²), independent of the slot: an apparent contact angle of the
+    vertical wall, θ = arcsin(1 − h_c²/2l_c²) (θ > 90° for h_c < 0).  h_c is the liquid's
+    top (highest particle + Δx/2) in the strip of width Δx outside each face, above
+    ``level``, averaged over both faces.  Returns (h_c [m], θ [deg]; None where h_c >
+    √2 l_c or no liquid touches a face).
+    """
+    x = _check_positions(x_liquid, "x_liquid", min_rows=2)
+    dx = float(_check_positive(dx, "dx"))
+    lc = float(_check_positive(capillary_length, "capillary_length"))
+    lo, hi = float(_check_finite(face_lo, "face_lo")), float(_check_finite(face_hi, "face_hi"))
+    tops = []
+    for a, b in ((lo - dx, lo), (hi, hi + dx)):
+        sel = (x[:, 0] > a) & (x[:, 0] < b)
+        if not sel.any():
+            return None, None
+        tops.append(float(x[sel, 1].max()) + 0.5 * dx - float(level))
+    hc = float(np.mean(tops))
+    s = 1.0 - hc * hc / (2.0 * lc * lc)
+    if s < -1.0:
+        return hc, None
+    th = float(np.degrees(np.arcsin(s)))
+    return hc, (th if hc >= 0 else 180.0 - th)
+
+
 def rise_height(x_liquid, slot_x0, slot_x1, dx, outside=None, *, centre_halfwidth=1.5,
                 tail=None):
     """Heights of a capillary column in a 2D slot, relative to the outer level [m].
