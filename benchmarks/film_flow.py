@@ -10,7 +10,7 @@ H²/ν = 0.05 s.  The wall shear stress that drives it is τ_w = ρ g_x H (0.5 P
 The question is the capillary rise's (README, session 12): a column that stops wherever it
 arrives.  A film that does not flow under a wall stress τ_w has a yield stress above τ_w.
 
-    python benchmarks/film_flow.py [--out results/diagnostics/film_flow.csv]
+    python benchmarks/film_flow.py [--out results/diagnostics/film_flow.csv] [--only WALL]
 
 Writes one row per case: Δx, h/Δx, wall model, σ, g_x, τ_w [Pa], τ_w/(σ/Δx), start, U/U_N
 at t = 0.15 s and its mean over t ≥ 0.1 s.  Starts: ``lattice`` (the scene's), ``relaxed``
@@ -19,7 +19,9 @@ isph/packing.py) and ``sheared`` (the h/Δx 3.5 g_x = 5 film's last frame, put a
 liquid that shear has disordered).  The h/Δx and wall rows ask whether the yield belongs
 to the bulk liquid or to its grip on the wall lattice (``calibrated_normal``: the
 calibrated wall with ``wall.adhesion: normal``, its pair force on the liquid projected on
-the wall normal).  About 10 minutes on one core.
+the wall normal; ``calibrated_smooth``: ``wall.adhesion: smooth``, its tangential part
+from the wall as the continuum of its cells).  About 10 minutes on one core;
+``--only WALL`` runs one wall's rows and merges them into ``--out``.
 """
 import argparse
 import csv
