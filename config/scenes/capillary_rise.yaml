@@ -36,6 +36,10 @@
 #   (benchmarks/film_flow.py), and the dx 0.0625 mm column above reads -18.5 / -16.1 % from
 #   3.8 / 5.4 mm (session 13).  At this file's dx the band at 3.75 is still open
 #   (-11.2 / +2.5 % at 0.13 s from 4.2 / 5.4 mm, closing slowly; README).
+# wall.adhesion: smooth (experimental; isph/forces.py) takes the grip away: the film flows
+#   and the column no longer depends on its start, but stands lower (dx 0.0625 mm, w 0.5
+#   mm: -28 % at h/dx 3.5, -32 % at 3.75; session 14, README).  isph measure rise also
+#   reports outer_theta_deg, the plates' outer faces' apparent angle (33-37 deg for 30).
 #
 # Reference: Jurin h_b = 2 sigma cos(theta)/(rho g w) (meniscus bottom) and, with the
 # meniscus correction, the mean column height h_b + A_men/w (isph/measure/rise.py).
