@@ -123,7 +123,6 @@ def _smooth_wall_force(dx0, dx1, dx2, d, off, hc, scale):
     f1 = 0.0
     f2 = 0.0
     k = off.shape[0]
-    cut = Q_CUTOFF * hc
     for a in range(k):
         e0 = dx0 - off[a]
         for b in range(k):
@@ -131,8 +130,8 @@ def _smooth_wall_force(dx0, dx1, dx2, d, off, hc, scale):
             for c in range(k if d == 3 else 1):
                 e2 = dx2 - off[c] if d == 3 else 0.0
                 rr = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
-                if rr < cut and rr > 0.0:
-                    f = scale * cos_half_pi(1.5 * (rr / hc)) / rr
+                if rr > 0.0:
+                    f = pair_force_fast(rr, hc, scale) / rr
                     f0 += f * e0
                     f1 += f * e1
                     f2 += f * e2
