@@ -33,7 +33,7 @@ def run(name, mode, steps):
     prev = {"p": None}
     its = []
 
-    def extrapolated(p0):
+    def solve_from(p0):
         p0 = np.array(p0, dtype=float)
         if mode == "extrapolated" and prev["p"] is not None:
             p0[: sim.nf] = 2.0 * p0[: sim.nf] - prev["p"][: sim.nf]
@@ -42,7 +42,7 @@ def run(name, mode, steps):
         prev["p"] = sim.state.p.copy()
         return x
 
-    sim.ppe.solve = extrapolated
+    sim.ppe.solve = solve_from
     for _ in range(steps):
         sim.step(sim.time_step())
     return sim, its

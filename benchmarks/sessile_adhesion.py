@@ -12,36 +12,9 @@ chosen adhesion; the macroscopic angle by the circle fit, late mean (t ≥ 11.25
 About a minute a drop on one core at R₀/Δx 20.
 """
 import argparse
-import os
-import tempfile
-import time
 
-from isph import config, wetting
+from isph import wetting
 from isph._numba import set_threads
-from isph.measure.capillary import measure_contact_angle
-from isph.run import run
-
-
-def sessile(adhesion, h_ratio, radius_dx, ratio, points=3):
-    """Circle-fit angle (late mean, its sd), the paper's angle, wall standoff, wall time."""
-    raw = {"scene": "sessile_drop", "dim": 2,
-           "geometry": {"radius": 1.0, "wall_width": wetting.RUN[2]["wall_width"]},
-           "numerics": {"dx": 1.0 / radius_dx, "h_ratio": h_ratio,
-                        "t_end": wetting.RUN[2]["t_end"],
-                        "pressure_gradient": "renormalised", "wall_pressure": "mirror"},
-           "fluid": {"rho": 1.0, "sigma": 1.0, "mu": 0.05},
-           "wall": {"strength_ratio": ratio, "adhesion": adhesion, "adhesion_points": points},
-           "output": {"every": wetting.RUN[2]["every"], "progress": False}}
-    cfg = config.resolve(raw)
-    with tempfile.TemporaryDirectory() as tmp:
-        out = os.path.join(tmp, "sessile.h5")
-        t0 = time.perf_counter()
-        status = run(cfg, out=out, progress=False)[0]
-        m = measure_contact_angle(out) if status == "ok" else {}
-    return {"status": status, "angle_capfit": m.get("angle_capfit_late_mean"),
-            "angle_capfit_sd": m.get("angle_capfit_late_std"),
-            "angle_paper": m.get("angle_paper_late_mean"), "standoff": m.get("wall_standoff"),
-            "wall_s": time.perf_counter() - t0}
 
 
 def main(argv=None):
@@ -55,9 +28,13 @@ def main(argv=None):
     set_threads(1)
     for th in (float(v) for v in a.angles.split(",")):
         ratio = wetting.ratio_for_angle(th, 2, a.h_ratio, "renormalised", "mirror")
-        r = sessile(a.adhesion, a.h_ratio, a.radius_dx, ratio, a.points)
+        r = wetting.measure_row(2, a.h_ratio, "renormalised", "mirror", ratio, a.radius_dx,
+                                overrides={"wall.adhesion": a.adhesion,
+                                           "wall.adhesion_points": a.points})
+        keys = ("status", "angle_capfit", "angle_capfit_sd", "angle_paper", "standoff",
+                "wall_s")
         print(f"theta {th:g} (ratio {ratio:.4f}), {a.adhesion}: " + ", ".join(
-            f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in r.items()),
+            f"{k} {r[k]:.4g}" if isinstance(r[k], float) else f"{k} {r[k]}" for k in keys),
             flush=True)
 
 

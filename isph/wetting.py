@@ -174,8 +174,9 @@ def ratio_for_angle(theta_deg, dim, h_ratio, pressure_gradient, wall_pressure, p
 
 
 def sessile_config(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx=None,
-                   t_end=None):
-    """The calibration's sessile run as a resolved Config."""
+                   t_end=None, overrides=None):
+    """The calibration's sessile run as a resolved Config (``overrides``: dotted keys set
+    on top, e.g. another ``wall.adhesion``; benchmarks/sessile_adhesion.py)."""
     from . import config as _config
     _check(dim, h_ratio, pressure_gradient, wall_pressure)
     d = RUN[dim]
@@ -188,15 +189,17 @@ def sessile_config(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius
            "fluid": {"rho": 1.0, "sigma": 1.0, "mu": 0.05},
            "wall": {"strength_ratio": float(ratio)},
            "output": {"every": d["every"], "progress": False}}
-    return _config.resolve(raw)
+    return _config.resolve(raw, overrides)
 
 
 def measure_row(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx=None,
-                t_end=None):
-    """Run one calibration drop; the table row (status 'ok', or why not)."""
+                t_end=None, overrides=None):
+    """Run one calibration drop; the table row (status 'ok', or why not).  ``overrides``:
+    as for :func:`sessile_config`."""
     from .measure.capillary import measure_contact_angle
     from .run import run
-    cfg = sessile_config(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx, t_end)
+    cfg = sessile_config(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx, t_end,
+                         overrides)
     row = {"dim": dim, "h_ratio": float(h_ratio), "pressure_gradient": pressure_gradient,
            "wall_pressure": wall_pressure, "ratio": float(ratio),
            "radius_dx": int(round(1.0 / cfg["numerics.dx"])), "t_end": cfg["numerics.t_end"]}

@@ -41,6 +41,8 @@ faces, where the linearisation is good to ≈ 0.5 % of the local tail height.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from isph.measure.oscillation import _check_finite, _check_positions, _check_positive
@@ -385,8 +387,6 @@ def relaxation_fit(runs, t0=0.0):
     errors from the Jacobian, scaled by the residual), rms_residual, t0.  An estimate of
     where the runs are heading, not a measurement of where they are.
     """
-    import math
-
     from scipy.optimize import least_squares
 
     t0 = float(t0)
