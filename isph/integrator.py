@@ -85,8 +85,9 @@ class Timings:
 class Progress:
     """A throttled one-line progress report on stderr."""
 
-    def __init__(self, t_end, enabled=True, stream=sys.stderr):
+    def __init__(self, t_end, enabled=True, stream=sys.stderr, t_start=0.0):
         self.t_end, self.enabled, self.stream = t_end, enabled, stream
+        self.t_start = t_start  # simulated time this process began at (a resumed run)
         self.t0 = time.perf_counter()
         self.last = -1e9
 
@@ -99,7 +100,8 @@ class Progress:
         self.last = now
         frac = min(1.0, st.t / self.t_end) if self.t_end > 0 else 1.0
         el = now - self.t0
-        eta = el * (1 - frac) / frac if frac > 0 else float("nan")
+        done = st.t - self.t_start  # the ETA from this process's own pace
+        eta = el * (self.t_end - st.t) / done if done > 0 else float("nan")
         bar = "#" * int(20 * frac) + "-" * (20 - int(20 * frac))
         self.stream.write(f"\r[{bar}] t={st.t:.4e}/{self.t_end:.4e} s  step={st.step}  "
                           f"dt={st.dt:.2e}  ppe_it={ppe_it}  elapsed={el:.0f}s  "
@@ -339,7 +341,7 @@ class Simulation:
         t_end = cfg["numerics.t_end"]
         every = cfg["output.every"]
         st = self.state
-        prog = Progress(t_end, enabled=progress and cfg["output.progress"])
+        prog = Progress(t_end, enabled=progress and cfg["output.progress"], t_start=st.t)
         nframes = self.writer.n_frames() if self.writer is not None else 0
         if self.writer is not None and nframes == 0:
             self.writer.write_frame(self.frame())
@@ -354,7 +356,10 @@ class Simulation:
                 dt = self.time_step()
                 # land on the next frame / t_end in equal steps: never a sliver of a step,
                 # since the projection pressure scales with 1/Δt
-                target = min(next_out, t_end)
+                # (a t_end on the frame grid, to rounding, is landed on as that frame's
+                # k·every: a run to t_end then steps exactly as the start of a longer one,
+                # so a run extended by --resume ends bitwise where the longer one does)
+                target = next_out if next_out <= t_end + eps_t else t_end
                 rem = target - st.t
                 if rem > eps_t:
                     dt = rem / math.ceil(rem / dt - 1e-9)

@@ -4,7 +4,8 @@ Layout (format ``isph-run``, version :data:`FORMAT_VERSION`)::
 
     /                       attrs: format, format_version, isph_version, git_revision,
                             scene, config_yaml (fully resolved), config_digest, dim,
-                            status ('running' | 'ok' | 'unstable' | 'failed'), message
+                            status ('running' | 'ok' | 'unstable' | 'failed'), message,
+                            resume_history (only when a resume changed the config)
     /frames/000000/         attrs: t [s], step, dt [s], complete (set last)
         x (N,d) [m]  v (N,d) [m/s]  p (N,) [Pa, virial-corrected]  p_raw (N,) [Pa]
         kind (N,) int8  id (N,) int64  a, a_star (N,d) [m/s²] (total and non-pressure accelerations, for restart)
@@ -15,10 +16,14 @@ A frame is valid only when its ``complete`` attribute is set; the file is valid 
 when ``status`` is not ``running``.  The file is flushed after every frame, so a run
 killed at any moment leaves every complete frame readable and a status of
 ``running`` — it never looks finished.  ``--resume`` continues from the last complete
-frame and refuses a file written by another scene, config or format version.
+frame and refuses a file written by another scene, config or format version — except a
+raised ``numerics.t_end`` (extend a run) and keys added to isph since the file was written
+(they take their defaults), both recorded in ``message`` and ``resume_history``
+(:func:`resume_config_notes`).
 """
 from __future__ import annotations
 
+import json
 import subprocess
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -35,6 +40,50 @@ FRAME_FIELDS = ("x", "v", "p", "p_raw", "kind", "id", "a", "a_star")
 
 class ResumeError(RuntimeError):
     """--resume refused: the file does not belong to this scene/config/format."""
+
+
+def resume_config_notes(attrs, cfg, path="run file"):
+    """What differs between a run file's config and ``cfg`` that --resume accepts, as a list
+    of notes (empty: the same config); :class:`ResumeError` for anything else.
+
+    Accepted: (a) ``numerics.t_end`` raised (the run is extended; frames and the last step
+    land on multiples of ``output.every``, so a run extended from a t_end on that grid steps
+    exactly as one run to the new t_end would); (b) keys added to isph after the file was
+    written, which the file's config therefore lacks: its config is resolved again under
+    today's schema, so they take their defaults — the notes name them.  Any other
+    difference, a lowered t_end, or a file config that no longer resolves is refused."""
+    import yaml
+
+    from .config import Config, ConfigError, _flatten, resolve
+
+    if attrs.get("config_digest") == cfg.digest():
+        return []
+    try:
+        raw = yaml.safe_load(str(attrs["config_yaml"]))
+        stored = resolve(raw)
+    except (KeyError, yaml.YAMLError, ConfigError) as e:
+        raise ResumeError(f"--resume: {path} was written with a config that does not resolve "
+                          f"under this isph ({e})") from None
+    notes = []
+    t_old, t_new = stored["numerics.t_end"], cfg["numerics.t_end"]
+    if t_new < t_old:
+        raise ResumeError(f"--resume: numerics.t_end {t_new!r} is below the file's {t_old!r} "
+                          f"(a resume can only extend a run)")
+    values = dict(stored.values, **{"numerics.t_end": t_new})
+    if Config(values).digest() != cfg.digest():
+        def same(k):
+            return (json.dumps(values.get(k), sort_keys=True, default=str)
+                    == json.dumps(cfg.get(k), sort_keys=True, default=str))
+        keys = sorted(k for k in set(values) | set(cfg.values) if not same(k))
+        raise ResumeError(f"--resume: {path} was written with a different config "
+                          f"(keys {', '.join(keys)}; digest {attrs.get('config_digest')} != "
+                          f"{cfg.digest()})")
+    if t_new != t_old:
+        notes.append(f"numerics.t_end {t_old!r} -> {t_new!r} s")
+    new_keys = sorted(set(cfg.values) - set(_flatten(raw or {})))
+    if new_keys:
+        notes.append("keys newer than the file took their defaults: " + ", ".join(new_keys))
+    return notes
 
 
 def git_revision():
@@ -91,15 +140,20 @@ class RunFile:
             if a.get("scene") != scene:
                 raise ResumeError(f"--resume: {self.path} was written by scene "
                                   f"{a.get('scene')!r}, not {scene!r}")
-            if a.get("config_digest") != cfg.digest():
-                raise ResumeError(f"--resume: {self.path} was written with a different "
-                                  f"config (digest {a.get('config_digest')} != {cfg.digest()})")
+            notes = resume_config_notes(a, cfg, self.path)
             # drop incomplete frames (a kill during a write)
             for n in list(self.f["frames"].keys()):
                 if not self.f["frames"][n].attrs.get("complete", False):
                     del self.f["frames"][n]
             a["status"] = "running"
-            a["message"] = "resumed"
+            a["message"] = "resumed" + (f" ({'; '.join(notes)})" if notes else "")
+            if notes:
+                # the file now belongs to the config it is continued with; the history says
+                # what changed on the way
+                hist = str(a.get("resume_history", ""))
+                a["resume_history"] = (hist + "\n" if hist else "") + "; ".join(notes)
+                a["config_yaml"] = cfg.to_yaml()
+                a["config_digest"] = cfg.digest()
         else:
             self.path.parent.mkdir(parents=True, exist_ok=True)
             tmp = self.path.with_suffix(self.path.suffix + ".part")

@@ -116,3 +116,69 @@ def test_resume_keeps_the_auto_preconditioner(tmp_path, monkeypatch):
     assert fa.step == fb.step
     for k in ("x", "v", "p", "a"):
         assert np.array_equal(getattr(fa, k), getattr(fb, k)), k
+
+
+def _cfg(**over):
+    from isph import config
+    base = {"numerics.dx": 0.1, "numerics.h_ratio": 2.0, "output.every": 0.0015}
+    return config.load(SCENE, dict(base, **over))
+
+
+def test_resume_extends_t_end_bitwise(tmp_path):
+    """A finished run resumed with a larger numerics.t_end (on the output grid) ends
+    bitwise where one run to that t_end ends; the file then carries the new config and
+    says what changed."""
+    from isph.run import run
+    full, ext = tmp_path / "full.h5", tmp_path / "ext.h5"
+    assert run(_cfg(), out=str(full), progress=False)[0] == "ok"
+    assert run(_cfg(**{"numerics.t_end": 0.0045}), out=str(ext), progress=False)[0] == "ok"
+    assert read_meta(ext)["n_frames"] == 4
+    assert run(_cfg(), out=str(ext), resume=True, progress=False)[0] == "ok"
+    a, b = list(read_frames(full)), list(read_frames(ext))
+    assert [f.step for f in a] == [f.step for f in b]
+    for k in ("x", "v", "p", "a"):
+        assert np.array_equal(getattr(a[-1], k), getattr(b[-1], k)), k
+    meta = read_meta(ext)
+    assert meta["config_digest"] == _cfg().digest()
+    with h5py.File(ext) as f:
+        hist = str(f.attrs["resume_history"])
+    assert "numerics.t_end 0.0045 -> 0.0075" in hist
+    assert meta["status"] == "ok"
+    assert np.array_equal(read_meta(full)["log"]["t"], meta["log"]["t"])
+
+
+def test_resume_refuses_a_lower_t_end_and_names_changed_keys(tmp_path):
+    from isph.io import ResumeError
+    from isph.run import run
+    out = tmp_path / "r.h5"
+    assert run(_cfg(**{"numerics.t_end": 0.003}), out=str(out), progress=False)[0] == "ok"
+    with pytest.raises(ResumeError, match="numerics.t_end"):
+        run(_cfg(**{"numerics.t_end": 0.0015}), out=str(out), resume=True, progress=False)
+    with pytest.raises(ResumeError, match=r"keys numerics\.h_ratio;"):
+        run(_cfg(**{"numerics.h_ratio": 2.5, "numerics.t_end": 0.003}), out=str(out),
+            resume=True, progress=False)
+
+
+def test_resume_of_a_file_older_than_a_config_key(tmp_path):
+    """A file written before a key existed (its stored config lacks it) resumes with the
+    key at its default, and says so; the same file with that key set otherwise is
+    refused."""
+    import yaml
+
+    from isph.io import ResumeError
+    from isph.run import run
+    out = tmp_path / "old.h5"
+    cfg = _cfg(**{"numerics.t_end": 0.003})
+    assert run(cfg, out=str(out), progress=False)[0] == "ok"
+    with h5py.File(out, "r+") as f:  # make it look written before wall.adhesion_points
+        c = yaml.safe_load(f.attrs["config_yaml"])
+        del c["wall"]["adhesion_points"]
+        f.attrs["config_yaml"] = yaml.safe_dump(c)
+        f.attrs["config_digest"] = "0123456789abcdef"
+    with pytest.raises(ResumeError, match="wall.adhesion_points"):
+        run(_cfg(**{"numerics.t_end": 0.003, "wall.adhesion_points": 4}), out=str(out),
+            resume=True, progress=False)
+    assert run(cfg, out=str(out), resume=True, progress=False)[0] == "ok"
+    with h5py.File(out) as f:
+        assert "took their defaults: wall.adhesion_points" in str(f.attrs["resume_history"])
+        assert f.attrs["config_digest"] == cfg.digest()
