@@ -15,6 +15,7 @@ METRICS = {
     "fluctuation": _capillary.measure_fluctuation,
     "laplace": _capillary.measure_laplace,
     "oscillation": _capillary.measure_oscillation,
+    "plug": _capillary.measure_plug,
     "rise": _capillary.measure_rise,
     "crown": _crown.measure_crown,
     "ellipse": _core.measure_ellipse,

@@ -477,6 +477,34 @@ def measure_rise(path, max_frames=60):
     return out
 
 
+def _slot_tops(xl, w, dx):
+    """Mean liquid top of each Δx strip inside the slot |x| < w/2 over the frames whose
+    liquid positions are ``xl`` (strips present in every frame): (xs, top) [m], or None
+    where fewer than ``MENISCUS_MIN_STRIPS`` strips are common to all frames."""
+    tops = []
+    for x in xl:
+        xs, top = _rise._tops(x, dx)
+        ins = np.abs(xs) < 0.5 * w
+        tops.append(dict(zip(np.round(xs[ins] / dx, 3), top[ins])))
+    common = sorted(set.intersection(*(set(t) for t in tops))) if tops else []
+    if len(common) < MENISCUS_MIN_STRIPS:
+        return None
+    return (np.array(common) * dx,
+            np.array([[t[k] for k in common] for t in tops]).mean(axis=0))
+
+
+def _arc_fits(xs, top, w, dx):
+    """:func:`~isph.measure.rise.meniscus_fit` of the tops for margins 0, 1, 2 Δx (those
+    that fit): {margin: fit}."""
+    fits = {}
+    for margin in (0.0, 1.0, 2.0):
+        try:
+            fits[margin] = _rise.meniscus_fit(xs, top, -0.5 * w, 0.5 * w, dx, margin)
+        except ValueError:
+            pass
+    return fits
+
+
 def _meniscus(xl, levels, w, der, g):
     """Meniscus keys of :func:`measure_rise`: circle fit to the mean strip tops in the
     slot of the late frames (their liquid positions ``xl``, x wrapped about the slot, and
@@ -484,23 +512,11 @@ def _meniscus(xl, levels, w, der, g):
     keys = ("meniscus_theta_deg", "meniscus_radius", "sigma_meniscus", "sigma_meniscus_ratio",
             "meniscus_theta_range_deg")
     none = dict.fromkeys(keys)
-    tops = []
-    for x in xl:
-        xs, top = _rise._tops(x, der.dx)
-        ins = np.abs(xs) < 0.5 * w
-        tops.append(dict(zip(np.round(xs[ins] / der.dx, 3), top[ins])))
-    common = sorted(set.intersection(*(set(t) for t in tops))) if tops else []
-    if len(common) < MENISCUS_MIN_STRIPS:
+    tops = _slot_tops(xl, w, der.dx)
+    if tops is None:
         return none
-    xs = np.array(common) * der.dx
-    top = np.array([[t[k] for k in common] for t in tops]).mean(axis=0)
     level = float(np.mean(levels))
-    fits = {}
-    for margin in (0.0, 1.0, 2.0):
-        try:
-            fits[margin] = _rise.meniscus_fit(xs, top, -0.5 * w, 0.5 * w, der.dx, margin)
-        except ValueError:
-            pass
+    fits = _arc_fits(*tops, w, der.dx)
     f = fits.get(1.0)
     if f is None or f["at_bound"]:
         return none
@@ -510,6 +526,116 @@ def _meniscus(xl, levels, w, der, g):
             "sigma_meniscus": _num(sig),
             "sigma_meniscus_ratio": None if sig is None else _num(sig / der.sigma),
             "meniscus_theta_range_deg": [min(th), max(th)]}
+
+
+def measure_plug(path):
+    """A liquid plug in a slot without gravity (``slot_plug``): the suction the slot
+    meniscus holds and its apparent angle, against Young–Laplace and Jurin.
+
+    Over the late frames (t ≥ ``LATE_FRACTION``·t_last).  The suction is the physical
+    pressure (Frame.p, virial removed) minus p_o of the liquid farther than 2h from both
+    ends' lowest points, on the slot's centreline (|x| < Δx; ``suction``) and over the
+    whole width (``suction_mean``).  The two differ: within ~2Δx of a plate the wall's
+    attraction raises the pressure to 0.2–0.5 of the centre's suction.  The centreline
+    is what a capillary rise in this slot hangs from: there the pair forces have no
+    vertical part (the slot's mirror symmetry), so the pressure falls hydrostatically,
+    ρ g, from the outer level to the meniscus bottom, and ρ g h_b = p_flat − suction,
+    p_flat the bulk pressure under a flat free surface (the reservoir), which the
+    engine's Eqs. 22–23 virial sets to p_o only up to its own error (a flat slab reads
+    −0.6 Pa at h/Δx 3.5 and +1.4 Pa at 3.75 for this liquid at Δx 0.0625 mm:
+    ``benchmarks/slot_plug.py`` measures it and reports the rise's h_b/h_J with it).
+    ``jurin_ratio`` = suction/(−2σ cos θ/w), θ the set angle, is that ratio with p_flat
+    = p_o.  The ends are fitted as circular arcs (:func:`~isph.measure.rise.meniscus_fit`
+    on the mean strip tops of the top end, and of the bottom end mirrored), 1 Δx clear of
+    the plates, in slots at least ``MENISCUS_MIN_STRIPS`` Δx wide; the fit of a lattice
+    staircase reads 2–5° off at 12–24 Δx (tests/test_slot_plug.py), so θ_m is a
+    coarse reading there.
+
+    Keys
+    ----
+    suction, suction_err : late mean of p − p_o on the centreline between the ends, and
+        its standard error over the frames [Pa];  suction_mean : the same over the width
+    suction_jurin : −2σ cos θ / w [Pa];  jurin_ratio : suction / suction_jurin
+    theta_top_deg, theta_bottom_deg, theta_deg : apparent angle of each end and their
+        mean [deg] (None: slot narrower than MENISCUS_MIN_STRIPS Δx, or no arc)
+    theta_range_deg : (min, max) over both ends and margins 0, 1, 2 Δx
+    curvature : mean k of the two ends [1/m];  sigma_implied, sigma_implied_ratio :
+        −suction/k [N/m] and its ratio to σ (the tension the arcs carry)
+    in_wall : fluid particles beyond the plates' inner faces (|x| > w/2 + Δx/4), late
+        mean per frame;  in_wall_depth_max : deepest of them [Δx]
+    speed_mean, capillary_number : late mean particle speed [m/s] and μ·speed/σ (the
+        residual flow of a plug that should be at rest)
+    width [m], theta_set_deg, sigma [N/m], t, suction_series : per frame [s], [Pa]
+    """
+    from ..scenes.slot_plug import layout
+    cfg, der, frames = _load(path)
+    if cfg["scene"] != "slot_plug":
+        raise ValueError(f"isph measure plug reads slot_plug runs, not {cfg['scene']!r}")
+    lay = layout(cfg, der)
+    w, dx, h = lay["width"], der.dx, der.h
+    p_o = float(cfg["numerics.p_ambient"])
+    theta = float(cfg["wall.contact_angle_deg"])
+    suction_jurin = -2.0 * der.sigma * math.cos(math.radians(theta)) / w
+
+    def liquid(fr):
+        return fr.x[_fluid(fr)]
+
+    def middle(fr):
+        """p − p_o of the liquid 2h clear of both ends' lowest points: (centreline mean,
+        mean over the width), or None where no liquid lies there."""
+        x = liquid(fr)
+        p = fr.p[_fluid(fr)] - p_o
+        xs, top = _rise._tops(x, dx)
+        _, bot = _rise._tops(x * np.array([1.0, -1.0]), dx)
+        inside = np.abs(xs) < 0.5 * w
+        y_hi, y_lo = top[inside].min() - 2.0 * h, -bot[inside].min() + 2.0 * h
+        sel = (np.abs(x[:, 0]) < 0.5 * w) & (x[:, 1] > y_lo) & (x[:, 1] < y_hi)
+        axis = sel & (np.abs(x[:, 0]) < dx)
+        if not np.count_nonzero(axis):
+            return None
+        return float(p[axis].mean()), float(p[sel].mean())
+
+    series = [middle(fr) for fr in frames]
+    vals = np.array([v for v in (middle(fr) for fr in _late(frames)) if v is not None])
+    if vals.size == 0:
+        raise ValueError(f"{path}: no liquid lies 2h clear of both plug ends: the plug "
+                         "is too short to read its suction (raise geometry.plug_length)")
+    suction = float(vals[:, 0].mean())
+    err = float(vals[:, 0].std(ddof=1) / math.sqrt(len(vals))) if len(vals) > 1 else None
+    late = _late(frames)
+    xl = [liquid(fr) for fr in late]
+    ends = {"top": _slot_tops(xl, w, dx),
+            "bottom": _slot_tops([x * np.array([1.0, -1.0]) for x in xl], w, dx)}
+    th, ks, rng = {}, [], []
+    for name, tops in ends.items():
+        fits = _arc_fits(*tops, w, dx) if tops is not None else {}
+        f = fits.get(1.0)
+        th[name] = None if f is None or f["at_bound"] else f["theta_deg"]
+        if th[name] is not None:
+            ks.append(f["curvature"])
+            rng += [v["theta_deg"] for v in fits.values() if not v["at_bound"]]
+    k = float(np.mean(ks)) if len(ks) == 2 else None
+    sig = -suction / k if k else None
+    beyond = [d[d > 0.25 * dx] for d in (np.abs(x[:, 0]) - 0.5 * w for x in xl)]
+    speed = float(np.mean([np.linalg.norm(fr.v[_fluid(fr)], axis=1).mean() for fr in late]))
+    thetas = [v for v in th.values() if v is not None]
+    out = {"suction": suction, "suction_err": _num(err),
+           "suction_mean": float(vals[:, 1].mean()), "suction_jurin": suction_jurin,
+           "jurin_ratio": suction / suction_jurin,
+           "theta_top_deg": _num(th["top"]), "theta_bottom_deg": _num(th["bottom"]),
+           "theta_deg": _num(np.mean(thetas)) if len(thetas) == 2 else None,
+           "theta_range_deg": [min(rng), max(rng)] if rng else None,
+           "curvature": _num(k), "sigma_implied": _num(sig),
+           "sigma_implied_ratio": None if sig is None else _num(sig / der.sigma),
+           "in_wall": float(np.mean([b.size for b in beyond])),
+           "in_wall_depth_max": float(max((b.max() for b in beyond if b.size), default=0.0)
+                                      / dx),
+           "speed_mean": speed, "capillary_number": der.mu * speed / der.sigma,
+           "width": w, "theta_set_deg": theta, "sigma": der.sigma,
+           "t": _nums([fr.t for fr in frames]),
+           "suction_series": _nums([np.nan if v is None else v[0] for v in series])}
+    out.update(measure_status(path))
+    return out
 
 
 # ------------------------------------------------------------------------------- laplace

@@ -17,6 +17,7 @@ SCENES = {
     "static_drop": "isph.scenes.static_drop",
     "sessile_drop": "isph.scenes.sessile_drop",
     "capillary_rise": "isph.scenes.capillary_rise",
+    "slot_plug": "isph.scenes.slot_plug",
 }
 
 

@@ -1,0 +1,176 @@
+"""The capillary rise's meniscus without its reservoir: a liquid plug in a slot, no gravity,
+over slot widths in Δx — the suction a column in that slot would hang from.
+
+Runs ``config/scenes/slot_plug.yaml`` (the rise's liquid and calibrated 30° wall,
+renormalised pressure force, α 0.05, shifting 0.5; Δx 0.0625 mm unless ``--dx``) for each
+slot width w/Δx, h/Δx and wall adhesion, and reads ``isph measure plug``: the suction on
+the slot's centreline between the ends, its ratio to Jurin's −2σ cos θ/w
+(``jurin_ratio``), the mean over the width, and the ends' apparent angle θ_m.  For each
+(Δx, h/Δx) it also runs a flat slab of the same liquid (``static_drop``, shape slab, 32 Δx
+thick; 0.03 s) whose bulk pressure p_flat is the reference a rise's reservoir sets, and
+reports ``rise_ratio`` = (suction − p_flat)/(−2σ cos θ/w): the h_b/h_J that a rise in this
+slot reaches (isph/measure/capillary.py, measure_plug).  Rows are merged into the CSV by
+(dx, w/Δx, h/Δx, adhesion).
+
+    python benchmarks/slot_plug.py [--widths 8,12,16,24,32] [--h-ratios 3.5] \
+        [--adhesion lattice] [--dx 6.25e-5] [--t-end 0.06] [-o results/diagnostics/slot_plug.csv]
+    python benchmarks/slot_plug.py --plot results/diagnostics/slot_plug.png [--rise RUN.h5 ...]
+
+One core; 0.2–1.5 min a row (w/Δx 8–32, 0.06 s), twice that at Δx 0.03125 mm.
+"""
+import argparse
+import csv
+import time
+from pathlib import Path
+
+from isph import config
+from isph._numba import set_threads
+from isph.measure.capillary import measure_laplace, measure_plug
+from isph.run import run
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENE = ROOT / "config/scenes/slot_plug.yaml"
+KEYS = ("dx", "w_dx", "h_ratio", "adhesion")
+FIELDS = KEYS + ("width_mm", "t_end", "status", "rise_ratio", "jurin_ratio", "p_flat",
+                 "suction", "suction_err", "suction_mean", "suction_jurin", "theta_deg", "theta_top_deg", "theta_bottom_deg",
+                 "theta_range_lo", "theta_range_hi", "sigma_implied_ratio", "in_wall",
+                 "in_wall_depth_max", "capillary_number", "n_fluid", "wall_s")
+
+
+def flat_pressure(dx, h_ratio, workdir, _cache={}):
+    """Bulk p − p_o [Pa] of a flat slab of the plug's liquid and numerics (late mean):
+    what a rise's reservoir stands at under its flat surface."""
+    key = (dx, h_ratio)
+    if key not in _cache:
+        plug = config.load(SCENE, {"numerics.dx": dx, "numerics.h_ratio": h_ratio})
+        over = {"geometry.shape": "slab", "geometry.side": 32 * dx, "numerics.dx": dx,
+                "numerics.h_ratio": h_ratio, "numerics.t_end": 0.03, "output.every": 0.0025,
+                "output.progress": False}
+        for k in ("fluid.rho", "fluid.sigma", "fluid.mu", "numerics.pressure_gradient",
+                  "numerics.density_relaxation", "numerics.shifting"):
+            over[k] = plug[k]
+        cfg = config.load(ROOT / "config/scenes/static_drop.yaml", over)
+        out = Path(workdir) / f"slab_{dx:g}_{h_ratio:g}.h5"
+        if run(cfg, out=str(out), progress=False)[0] != "ok":
+            raise RuntimeError(f"the flat slab at dx {dx}, h/dx {h_ratio} did not run to the end")
+        _cache[key] = measure_laplace(out)["dp"]
+    return _cache[key]
+
+
+def row(dx, w_dx, h_ratio, adhesion, t_end, workdir):
+    over = {"numerics.dx": dx, "geometry.width": w_dx * dx, "numerics.h_ratio": h_ratio,
+            "wall.adhesion": adhesion, "numerics.t_end": t_end, "output.progress": False}
+    cfg = config.load(SCENE, over)
+    out = Path(workdir) / f"plug_{dx:g}_{w_dx}_{h_ratio:g}_{adhesion}.h5"
+    t0 = time.perf_counter()
+    status, _, sim = run(cfg, out=str(out), progress=False)
+    wall = time.perf_counter() - t0
+    m = measure_plug(out)
+    rng = m["theta_range_deg"] or (None, None)
+    p_flat = flat_pressure(dx, h_ratio, workdir)
+    r = {"dx": dx, "w_dx": w_dx, "h_ratio": h_ratio, "adhesion": adhesion,
+         "width_mm": w_dx * dx * 1e3, "t_end": t_end, "status": status, "p_flat": p_flat,
+         "rise_ratio": (m["suction"] - p_flat) / m["suction_jurin"],
+         "theta_range_lo": rng[0], "theta_range_hi": rng[1], "n_fluid": sim.nf,
+         "wall_s": round(wall, 1)}
+    for k in FIELDS:
+        if k not in r:
+            r[k] = m[k]
+    return r
+
+
+def merge(path, rows):
+    path = Path(path)
+    old = []
+    if path.exists():
+        with open(path) as fh:
+            old = list(csv.DictReader(fh))
+    key = lambda r: tuple(str(float(r[k])) if k != "adhesion" else r[k] for k in KEYS)  # noqa: E731
+    new = {key(r): r for r in rows}
+    keep = [r for r in old if key(r) not in new]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as fh:
+        wr = csv.DictWriter(fh, fieldnames=FIELDS)
+        wr.writeheader()
+        for r in sorted(keep + list(new.values()),
+                        key=lambda r: (r["adhesion"], float(r["h_ratio"]), float(r["dx"]),
+                                       float(r["w_dx"]))):
+            wr.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v)
+                         for k, v in r.items() if k in FIELDS})
+
+
+def rise_point(path):
+    """(w/Δx, h/Δx, error_bottom) of a capillary_rise run file's last frame."""
+    from isph.io import read_config
+    from isph.measure.capillary import measure_rise
+    cfg = config.resolve(read_config(path))
+    m = measure_rise(path)
+    return (round(cfg["geometry.width"] / cfg["numerics.dx"]), cfg["numerics.h_ratio"],
+            m["error_bottom"], cfg["wall.adhesion"])
+
+
+def plot(csv_path, png, rises=()):
+    """rise_ratio − 1 (and the centreline's jurin_ratio − 1, dotted) against w/Δx, one line
+    per (h/Δx, adhesion, Δx); rise runs' meniscus-bottom errors as points."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    with open(csv_path) as fh:
+        rows = list(csv.DictReader(fh))
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    series = sorted({(r["h_ratio"], r["adhesion"], r["dx"]) for r in rows})
+    colours = {}
+    for k, (hr, adh, dx) in enumerate(series):
+        rs = sorted((r for r in rows if (r["h_ratio"], r["adhesion"], r["dx"]) == (hr, adh, dx)),
+                    key=lambda r: float(r["w_dx"]))
+        wd = [float(r["w_dx"]) for r in rs]
+        c = f"C{k}"
+        colours[(float(hr), adh)] = colours.get((float(hr), adh), c)
+        ax.plot(wd, [100 * (float(r["rise_ratio"]) - 1) for r in rs], "o-", color=c,
+                label=f"plug, h/Δx {hr}, {adh}, Δx {float(dx) * 1e3:g} mm")
+    for w_dx, hr, err, adh in rises:
+        ax.plot([w_dx], [100 * err], "k^" if adh == "lattice" else "kv", ms=7,
+                mfc=colours.get((hr, adh), "w"))
+    if rises:
+        ax.plot([], [], "k^", mfc="w", label="rise run (meniscus bottom), lattice")
+        if any(r[3] == "smooth" for r in rises):
+            ax.plot([], [], "kv", mfc="w", label="rise run, smooth")
+    ax.axhspan(-3, 3, color="0.9", zorder=0)
+    ax.axhline(0, color="k", lw=0.8)
+    ax.set_xlabel("slot width w/Δx")
+    ax.set_ylabel("h_b/h_Jurin − 1 [%]")
+    ax.set_title("Slot meniscus suction against Jurin (30°, calibrated wall)", fontsize=10)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(png, dpi=130)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--widths", default="8,12,16,24,32", help="slot widths w/Δx")
+    ap.add_argument("--h-ratios", default="3.5")
+    ap.add_argument("--adhesion", default="lattice", help="comma list: lattice, smooth")
+    ap.add_argument("--dx", type=float, default=6.25e-5, help="Δx [m]")
+    ap.add_argument("--t-end", type=float, default=0.06, help="simulated time [s]")
+    ap.add_argument("--workdir", default="/tmp/isph_slot_plug")
+    ap.add_argument("-o", "--output", default=str(ROOT / "results/diagnostics/slot_plug.csv"))
+    ap.add_argument("--plot", metavar="PNG", help="plot the CSV (no runs) to PNG")
+    ap.add_argument("--rise", nargs="*", default=(), help="with --plot: capillary_rise run "
+                    "files whose meniscus-bottom error to mark")
+    a = ap.parse_args(argv)
+    if a.plot:
+        plot(a.output, a.plot, [rise_point(p) for p in a.rise])
+        return
+    set_threads(1)
+    Path(a.workdir).mkdir(parents=True, exist_ok=True)
+    for adh in a.adhesion.split(","):
+        for hr in (float(v) for v in a.h_ratios.split(",")):
+            for wdx in (int(v) for v in a.widths.split(",")):
+                r = row(a.dx, wdx, hr, adh, a.t_end, a.workdir)
+                merge(a.output, [r])
+                print(", ".join(f"{k} {r[k]:.4g}" if isinstance(r[k], float) else f"{k} {r[k]}"
+                                for k in FIELDS if r[k] is not None), flush=True)
+
+
+if __name__ == "__main__":
+    main()
