@@ -244,6 +244,31 @@ def test_rise_metric_on_a_flat_column(tmp_path):
     # the flat reservoir meets the plates' outer faces at its own level: 90°
     assert r["outer_contact_height"] == pytest.approx(0.0, abs=1e-9)
     assert r["outer_theta_deg"] == pytest.approx(90.0, abs=1e-3)
+    assert r["in_plates"] == 0.0 and r["in_plates_depth_max"] == 0.0
+
+
+def test_rise_metric_counts_liquid_inside_the_plates(tmp_path):
+    """Two liquid particles moved into the right plate, 0.6 Δx and 2 Δx past its inner
+    face (the plate is 7 Δx thick at h/Δx 3.5), in the last frame only: in_plates is the
+    late mean per frame (late: t ≥ 0.75 t_last, the last of frames 0, 0.05, 0.1 — one
+    frame), depth the deepest."""
+    dx = 6.25e-5
+    cfg = config.resolve({"scene": "capillary_rise", "initial": {"column_height": 2e-3}},
+                         {"numerics.dx": dx})
+    der, s = build(cfg)
+    w = cfg["geometry.width"]
+    x1 = s.x.copy()
+    rows = np.flatnonzero((s.kind == FLUID) & (np.abs(s.x[:, 0]) < 0.5 * w))[:2]
+    x1[rows, 0] = 0.5 * w + np.array([0.6, 2.0]) * dx
+    x1[rows, 1] = 2.5e-3
+    frames = [(0.0, s.x, np.zeros_like(s.x), np.zeros(len(s.x)), s.kind),
+              (0.05, s.x, np.zeros_like(s.x), np.zeros(len(s.x)), s.kind),
+              (0.1, x1, np.zeros_like(x1), np.zeros(len(x1)), s.kind)]
+    path = str(tmp_path / "rise.h5")
+    write_run(path, cfg, frames)
+    r = METRICS["rise"](path)
+    assert r["in_plates"] == 2.0
+    assert r["in_plates_depth_max"] == pytest.approx(2.0)
 
 
 def test_rise_metric_splits_a_meniscus_into_angle_and_tension(tmp_path):

@@ -417,6 +417,10 @@ def measure_rise(path, max_frames=60):
         outer faces above outer_level [m] (last frame), and the angle it implies on a
         single vertical plate, h_c = l_c √(2(1 − sin θ)) (:func:`~isph.measure.rise.
         outer_contact`): the vertical wall's apparent angle, free of the slot
+    in_plates, in_plates_depth_max : fluid particles inside the plates (more than Δx/4
+        past a face, above the plates' bottom ends), mean per frame over the late frames,
+        and the deepest of them [Δx] (a wetting wall draws contact-line particles into
+        its lattice's hollows)
     """
     from ..scenes.capillary_rise import exact, layout
     cfg, der, frames = _load(path)
@@ -472,9 +476,25 @@ def measure_rise(path, max_frames=60):
            "drift_mean": _num(drift),
            "paper_analytic": row[0] * 1e-3 if row else None,
            "paper_sph": row[1] * 1e-3 if row else None,
-           "outer_contact_height": _num(hc), "outer_theta_deg": _num(th_out), **men}
+           "outer_contact_height": _num(hc), "outer_theta_deg": _num(th_out), **men,
+           **_in_plates([xl[k] for k in late_idx], w, t_pl, der.dx,
+                        cfg["geometry.depth"] - cfg["geometry.immersion"])}
     out.update(measure_status(path))
     return out
+
+
+def _in_plates(xl, w, t_pl, dx, y_bottom):
+    """in_plates keys of :func:`measure_rise`: fluid particles more than Δx/4 inside a
+    plate (|x| in (w/2, w/2 + t), above the plates' bottom ends y_bottom), over frames."""
+    depth = []
+    for x in xl:
+        d = np.abs(x[:, 0]) - 0.5 * w
+        inside = (d > 0.25 * dx) & (d < t_pl - 0.25 * dx) & (x[:, 1] > y_bottom + 0.25 * dx)
+        # distance to the nearest face of the plate (either side, or its bottom end)
+        depth.append(np.minimum(np.minimum(d[inside], t_pl - d[inside]),
+                                x[inside, 1] - y_bottom) / dx)
+    return {"in_plates": float(np.mean([a.size for a in depth])),
+            "in_plates_depth_max": float(max((a.max() for a in depth if a.size), default=0.0))}
 
 
 def _slot_tops(xl, w, dx):
