@@ -20,6 +20,7 @@ studies:
   - contact_angle
   - wetting
   - capillary_rise
+  - slot_plug
   - laplace
   - stability
   - free_surface_ellipse
@@ -54,6 +55,7 @@ aliases:
   resolution: res
   dim: d
   gravity: g
+  geometry.width: w
 
 # ------------------------------------------------------------------ engine checks
 elliptical:                    # Monaghan (1994) elliptical drop: free-surface PPE alone
@@ -296,6 +298,24 @@ capillary_rise:                # Table 1: rise in a 2D slot, theta = 30 deg
     threads: 8
     mem_mb: 8000
     runtime: 1440
+
+slot_plug:                     # the rise's meniscus alone: a plug in the slot, no gravity
+  scene: slot_plug             # suction on the centreline vs Jurin's -2 sigma cos(theta)/w
+  metrics: [plug]              # (= rho g h_b of a rise in the slot; README, session 15)
+  columns:
+    measured: plug.suction
+    reference: plug.suction_jurin
+    error: plug.error
+  target: 0.03
+  quick:                       # w = 8 / 16 / 32 dx at dx 0.0625 mm
+    set: {numerics.dx: 6.25e-5, numerics.t_end: 0.04, output.every: 0.0025}
+    grid:
+      geometry.width: [5.0e-4, 1.0e-3, 2.0e-3]
+  paper:                       # Table 1's widths at the paper's dx: 16 / 24 / 32 dx
+    set: {numerics.dx: 3.125e-5, numerics.t_end: 0.08, output.every: 0.0025}
+    grid:
+      geometry.width: [5.0e-4, 7.5e-4, 1.0e-3]
+    runtime: 60
 
 laplace:                       # static drop: Young-Laplace jump sigma/R (2D), 2 sigma/R (3D)
   scene: static_drop           # square of side L = 1.6 relaxing to a circle

@@ -40,6 +40,10 @@
 #   and the column no longer depends on its start, but stands lower (dx 0.0625 mm, w 0.5
 #   mm: -28 % at h/dx 3.5, -32 % at 3.75; session 14, README).  isph measure rise also
 #   reports outer_theta_deg, the plates' outer faces' apparent angle (33-37 deg for 30).
+# The slot's own deficit: config/scenes/slot_plug.yaml (the meniscus without reservoir
+#   or gravity) holds 0.73 / 0.88 / 0.91 / 0.98 / 1.03 of Jurin's suction at w/dx = 8 /
+#   12 / 16 / 24 / 32 (h/dx 3.5; benchmarks/slot_plug.py, session 15, README): a column
+#   in a slot narrower than ~6h stands low whatever the wall does.
 #
 # Reference: Jurin h_b = 2 sigma cos(theta)/(rho g w) (meniscus bottom) and, with the
 # meniscus correction, the mean column height h_b + A_men/w (isph/measure/rise.py).

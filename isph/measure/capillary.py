@@ -575,7 +575,8 @@ def measure_plug(path):
     ----
     suction, suction_err : late mean of p − p_o on the centreline between the ends, and
         its standard error over the frames [Pa];  suction_mean : the same over the width
-    suction_jurin : −2σ cos θ / w [Pa];  jurin_ratio : suction / suction_jurin
+    suction_jurin : −2σ cos θ / w [Pa];  jurin_ratio : suction / suction_jurin;
+        error : jurin_ratio − 1
     theta_top_deg, theta_bottom_deg, theta_deg : apparent angle of each end and their
         mean [deg] (None: slot narrower than MENISCUS_MIN_STRIPS Δx, or no arc)
     theta_range_deg : (min, max) over both ends and margins 0, 1, 2 Δx
@@ -641,7 +642,7 @@ def measure_plug(path):
     thetas = [v for v in th.values() if v is not None]
     out = {"suction": suction, "suction_err": _num(err),
            "suction_mean": float(vals[:, 1].mean()), "suction_jurin": suction_jurin,
-           "jurin_ratio": suction / suction_jurin,
+           "jurin_ratio": suction / suction_jurin, "error": suction / suction_jurin - 1.0,
            "theta_top_deg": _num(th["top"]), "theta_bottom_deg": _num(th["bottom"]),
            "theta_deg": _num(np.mean(thetas)) if len(thetas) == 2 else None,
            "theta_range_deg": [min(rng), max(rng)] if rng else None,

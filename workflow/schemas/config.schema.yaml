@@ -39,6 +39,7 @@ properties:
   contact_angle: {$ref: "#/$defs/study"}
   wetting: {$ref: "#/$defs/study"}
   capillary_rise: {$ref: "#/$defs/study"}
+  slot_plug: {$ref: "#/$defs/study"}
   laplace: {$ref: "#/$defs/study"}
   stability: {$ref: "#/$defs/study"}
   free_surface_ellipse: {$ref: "#/$defs/study"}
