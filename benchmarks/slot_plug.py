@@ -135,7 +135,7 @@ def plot(csv_path, png, rises=()):
         ax.plot([], [], "k^", mfc="w", label="rise run (meniscus bottom), lattice")
         if any(r[3] == "smooth" for r in rises):
             ax.plot([], [], "kv", mfc="w", label="rise run, smooth")
-    ax.axhspan(-3, 3, color="0.9", zorder=0)
+    ax.axhspan(-3, 3, color="0.9", zorder=0, label="±3 % (the Table 1 target)")
     ax.axhline(0, color="k", lw=0.8)
     ax.set_xlabel("slot width w/Δx")
     ax.set_ylabel("h_b/h_Jurin − 1 [%]")

@@ -106,22 +106,23 @@ def test_measure_plug_on_a_synthetic_plug(tmp_path):
     assert r["capillary_number"] == pytest.approx(der.mu * 0.01 / sigma)
 
 
+def _initial_state_file(path, cfg):
+    """A run file holding only the scene's initial state."""
+    _, setup = build(cfg)
+    write_run(str(path), cfg, [(0.0, setup.x, np.zeros_like(setup.x), np.zeros(len(setup.x)),
+                                setup.kind)])
+    return str(path)
+
+
 def test_measure_plug_refuses_another_scene_and_a_short_plug(tmp_path):
-    cfg = config.resolve({"scene": "static_drop"}, {})
-    der, setup = build(cfg)
-    path = str(tmp_path / "drop.h5")
-    write_run(path, cfg, [(0.0, setup.x, np.zeros_like(setup.x), np.zeros(len(setup.x)),
-                           setup.kind)])
+    drop = _initial_state_file(tmp_path / "drop.h5", config.resolve({"scene": "static_drop"}, {}))
     with pytest.raises(ValueError, match="slot_plug"):
-        measure_plug(path)
+        measure_plug(drop)
     dx = 6.25e-5
-    cfg = _cfg(**{"geometry.width": 16 * dx, "geometry.plug_length": 20 * dx})
-    der, setup = build(cfg)
-    path = str(tmp_path / "short.h5")
-    write_run(path, cfg, [(0.0, setup.x, np.zeros_like(setup.x), np.zeros(len(setup.x)),
-                           setup.kind)])
+    short = _initial_state_file(tmp_path / "short.h5", _cfg(**{"geometry.width": 16 * dx,
+                                                               "geometry.plug_length": 20 * dx}))
     with pytest.raises(ValueError, match="geometry.plug_length"):
-        measure_plug(path)
+        measure_plug(short)
 
 
 def test_slot_suction_deficit_shrinks_with_the_slot_width(tmp_path):

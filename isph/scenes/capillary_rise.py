@@ -71,13 +71,26 @@ def check(values):
         raise ConfigError("config key 'gravity' must point down, [0, -g] with g > 0")
     if values["geometry.immersion"] >= values["geometry.depth"]:
         raise ConfigError("config key 'geometry.immersion' must be less than geometry.depth")
+    check_whole_dx(values, ("geometry.width", "geometry.depth", "geometry.immersion"))
+
+
+def check_whole_dx(values, keys):
+    """ConfigError naming the first of ``keys`` that is not a whole number of numerics.dx
+    (plates and liquid share one lattice)."""
     dx = values["numerics.dx"]
-    for k in ("geometry.width", "geometry.depth", "geometry.immersion"):
+    for k in keys:
         n = values[k] / dx
         if abs(n - round(n)) > 1e-6 * max(1.0, n):
             raise ConfigError(f"config key '{k}' must be a whole number of numerics.dx "
                               f"(= {dx}) so that plates and liquid share the lattice; "
                               f"got {values[k]} = {n:.4f} dx")
+
+
+def plate_thickness(cfg, der):
+    """Plate thickness [m]: geometry.plate_thickness (default wall_layers·Δx ≥ 2h), rounded
+    to whole Δx."""
+    t = cfg["geometry.plate_thickness"] or wall_layers(der.h, der.dx) * der.dx
+    return max(1, round(t / der.dx)) * der.dx
 
 
 def capillary_length(sigma, rho, g):
@@ -91,8 +104,7 @@ def layout(cfg, der):
     g = -cfg["gravity"][1]
     w = cfg["geometry.width"]
     nl = wall_layers(h, dx)
-    t = cfg["geometry.plate_thickness"] or nl * dx
-    t = max(1, round(t / dx)) * dx
+    t = plate_thickness(cfg, der)
     lc = capillary_length(der.sigma, der.rho, g)
     hj = jurin_height(der.sigma, cfg["wall.contact_angle_deg"], der.rho, g, w)
     top = cfg["geometry.plate_height"] or 1.5 * max(hj, 0.0) + 4.0 * h

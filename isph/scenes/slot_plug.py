@@ -26,6 +26,7 @@ import numpy as np
 from ..config import ConfigError, Param
 from ..kinds import FLUID, WALL
 from ..neighbors import Box
+from . import capillary_rise as _rise
 from .base import Setup, lattice, wall_layers
 
 NAME = "slot_plug"
@@ -36,8 +37,7 @@ PARAMS = {
     "geometry.plug_length": Param(None, "float", "m", "plug length ℓ along the slot, between the "
                                   "ends' contact lines (default 2w + 8h)", lo=0, lo_open=True,
                                   nullable=True),
-    "geometry.plate_thickness": Param(None, "float", "m", "plate thickness t (default "
-                                      "wall_layers·Δx ≥ 2h)", lo=0, lo_open=True, nullable=True),
+    "geometry.plate_thickness": _rise.PARAMS["geometry.plate_thickness"],
     "geometry.overhang": Param(None, "float", "m", "how far the plates reach beyond the plug's "
                                "ends (default w/2 + 4h)", lo=0, lo_open=True, nullable=True),
     "initial.ends": Param("arc", "choice", "-", "plug ends at the start: arc (circular, meeting "
@@ -57,11 +57,7 @@ def check(values):
     if any(g != 0 for g in values["gravity"]):
         raise ConfigError("config key 'gravity' must be [0, 0] for a slot plug (its suction "
                           "is read as a uniform pressure between the ends)")
-    dx = values["numerics.dx"]
-    n = values["geometry.width"] / dx
-    if abs(n - round(n)) > 1e-6 * max(1.0, n):
-        raise ConfigError(f"config key 'geometry.width' must be a whole number of numerics.dx "
-                          f"(= {dx}), got {values['geometry.width']} = {n:.4f} dx")
+    _rise.check_whole_dx(values, ("geometry.width",))
 
 
 def layout(cfg, der):
@@ -69,7 +65,7 @@ def layout(cfg, der):
     dx, h = der.dx, der.h
     w = cfg["geometry.width"]
     nl = wall_layers(h, dx)
-    t = max(1, round((cfg["geometry.plate_thickness"] or nl * dx) / dx)) * dx
+    t = _rise.plate_thickness(cfg, der)
     ell = cfg["geometry.plug_length"] or 2.0 * w + 8.0 * h
     over = cfg["geometry.overhang"] or 0.5 * w + 4.0 * h
     return {"width": w, "plate_thickness": t, "plug_length": ell, "overhang": over,
