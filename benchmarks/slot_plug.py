@@ -15,6 +15,7 @@ slot reaches (isph/measure/capillary.py, measure_plug).  Rows are merged into th
     python benchmarks/slot_plug.py [--widths 8,12,16,24,32] [--h-ratios 3.5] \
         [--adhesion lattice] [--dx 6.25e-5] [--t-end 0.06] [-o results/diagnostics/slot_plug.csv]
     python benchmarks/slot_plug.py --plot results/diagnostics/slot_plug.png [--rise RUN.h5 ...]
+    python benchmarks/slot_plug.py --remeasure [--workdir DIR]   # rows again from run files
 
 One core; 0.2–1.5 min a row (w/Δx 8–32, 0.06 s), twice that at Δx 0.03125 mm.
 """
@@ -25,6 +26,7 @@ from pathlib import Path
 
 from isph import config
 from isph._numba import set_threads
+from isph.io import read_meta
 from isph.measure.capillary import measure_laplace, measure_plug
 from isph.run import run
 
@@ -34,7 +36,8 @@ KEYS = ("dx", "w_dx", "h_ratio", "adhesion")
 FIELDS = KEYS + ("width_mm", "t_end", "status", "rise_ratio", "jurin_ratio", "p_flat",
                  "suction", "suction_err", "suction_mean", "suction_jurin", "theta_deg", "theta_top_deg", "theta_bottom_deg",
                  "theta_range_lo", "theta_range_hi", "sigma_implied_ratio", "in_wall",
-                 "in_wall_depth_max", "capillary_number", "n_fluid", "wall_s")
+                 "in_wall_depth_max", "capillary_number", "frames_used", "frames_short_step",
+                 "n_fluid", "wall_s")
 
 
 def flat_pressure(dx, h_ratio, workdir, _cache={}):
@@ -51,28 +54,39 @@ def flat_pressure(dx, h_ratio, workdir, _cache={}):
             over[k] = plug[k]
         cfg = config.load(ROOT / "config/scenes/static_drop.yaml", over)
         out = Path(workdir) / f"slab_{dx:g}_{h_ratio:g}.h5"
-        if run(cfg, out=str(out), progress=False)[0] != "ok":
+        done = out.exists() and read_meta(out)["status"] == "ok" \
+            and read_meta(out)["config_digest"] == cfg.digest()  # the same slab, run before
+        if not done and run(cfg, out=str(out), progress=False)[0] != "ok":
             raise RuntimeError(f"the flat slab at dx {dx}, h/dx {h_ratio} did not run to the end")
         _cache[key] = measure_laplace(out)["dp"]
     return _cache[key]
+
+
+def run_file(workdir, dx, w_dx, h_ratio, adhesion):
+    return Path(workdir) / f"plug_{dx:g}_{w_dx}_{h_ratio:g}_{adhesion}.h5"
 
 
 def row(dx, w_dx, h_ratio, adhesion, t_end, workdir):
     over = {"numerics.dx": dx, "geometry.width": w_dx * dx, "numerics.h_ratio": h_ratio,
             "wall.adhesion": adhesion, "numerics.t_end": t_end, "output.progress": False}
     cfg = config.load(SCENE, over)
-    out = Path(workdir) / f"plug_{dx:g}_{w_dx}_{h_ratio:g}_{adhesion}.h5"
+    out = run_file(workdir, dx, w_dx, h_ratio, adhesion)
     t0 = time.perf_counter()
     status, _, sim = run(cfg, out=str(out), progress=False)
-    wall = time.perf_counter() - t0
+    return measured(out, dx, w_dx, h_ratio, adhesion, t_end, status, sim.nf,
+                    round(time.perf_counter() - t0, 1), workdir)
+
+
+def measured(out, dx, w_dx, h_ratio, adhesion, t_end, status, n_fluid, wall, workdir):
+    """One CSV row from the run file ``out``."""
     m = measure_plug(out)
     rng = m["theta_range_deg"] or (None, None)
     p_flat = flat_pressure(dx, h_ratio, workdir)
     r = {"dx": dx, "w_dx": w_dx, "h_ratio": h_ratio, "adhesion": adhesion,
          "width_mm": w_dx * dx * 1e3, "t_end": t_end, "status": status, "p_flat": p_flat,
          "rise_ratio": (m["suction"] - p_flat) / m["suction_jurin"],
-         "theta_range_lo": rng[0], "theta_range_hi": rng[1], "n_fluid": sim.nf,
-         "wall_s": round(wall, 1)}
+         "theta_range_lo": rng[0], "theta_range_hi": rng[1], "n_fluid": n_fluid,
+         "wall_s": wall}
     for k in FIELDS:
         if k not in r:
             r[k] = m[k]
@@ -155,11 +169,24 @@ def main(argv=None):
     ap.add_argument("--workdir", default="/tmp/isph_slot_plug")
     ap.add_argument("-o", "--output", default=str(ROOT / "results/diagnostics/slot_plug.csv"))
     ap.add_argument("--plot", metavar="PNG", help="plot the CSV (no runs) to PNG")
+    ap.add_argument("--remeasure", action="store_true", help="no runs: measure the CSV's "
+                    "rows again from their run files in --workdir (wall_s kept)")
     ap.add_argument("--rise", nargs="*", default=(), help="with --plot: capillary_rise run "
                     "files whose meniscus-bottom error to mark")
     a = ap.parse_args(argv)
     if a.plot:
         plot(a.output, a.plot, [rise_point(p) for p in a.rise])
+        return
+    if a.remeasure:
+        with open(a.output) as fh:
+            old = list(csv.DictReader(fh))
+        rows = []
+        for r in old:
+            dx, w_dx, hr = float(r["dx"]), int(float(r["w_dx"])), float(r["h_ratio"])
+            rows.append(measured(run_file(a.workdir, dx, w_dx, hr, r["adhesion"]), dx, w_dx, hr,
+                                 r["adhesion"], float(r["t_end"]), r["status"],
+                                 int(r["n_fluid"]), float(r["wall_s"]), a.workdir))
+        merge(a.output, rows)
         return
     set_threads(1)
     Path(a.workdir).mkdir(parents=True, exist_ok=True)

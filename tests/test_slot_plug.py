@@ -142,3 +142,31 @@ def test_slot_suction_deficit_shrinks_with_the_slot_width(tmp_path):
         ratios[n] = measure_plug(out)["jurin_ratio"]
     assert 0.6 < ratios[8] < 0.85 and 0.8 < ratios[16] < 1.0
     assert ratios[16] > ratios[8] + 0.08
+
+
+@pytest.mark.parametrize("alpha", [0.05, 0.0])
+def test_measure_plug_leaves_out_a_short_step_frame_under_density_relaxation(tmp_path, alpha):
+    """Under numerics.density_relaxation the source scales as 1/Δt², so a frame after a
+    step cut short to land on it reads another pressure: it is left out (and counted);
+    without the relaxation every late frame counts."""
+    from isph.io import Frame, RunFile
+    dx = 6.25e-5
+    cfg = _cfg(**{"geometry.width": 16 * dx, "numerics.density_relaxation": alpha})
+    der, setup = build(cfg)
+    f = setup.kind == FLUID
+    w = RunFile(str(tmp_path / "p.h5"), cfg, cfg["scene"], cfg["dim"])
+    for k, (t, dt, p_in) in enumerate([(0.0, 1e-4, 0.0), (0.05, 1e-4, -20.0),
+                                       (0.08, 1e-4, -20.0), (0.09, 4e-5, -5.0),
+                                       (0.1, 1e-4, -20.0)]):
+        p = np.where(f, p_in, 0.0)
+        w.write_frame(Frame(t=t, step=k, dt=dt, x=setup.x, v=np.zeros_like(setup.x), p=p,
+                            p_raw=p, kind=setup.kind, id=np.arange(len(p)),
+                            a=np.zeros_like(setup.x), a_star=np.zeros_like(setup.x)))
+    w.finish("ok")
+    r = measure_plug(str(tmp_path / "p.h5"))
+    if alpha > 0:
+        assert r["frames_short_step"] == 1 and r["frames_used"] == 2
+        assert r["suction"] == pytest.approx(-20.0)
+    else:
+        assert r["frames_short_step"] == 0 and r["frames_used"] == 3
+        assert r["suction"] == pytest.approx(-15.0)

@@ -33,6 +33,9 @@ LATE_FRACTION = 0.75
 # Narrowest slot [Δx] whose meniscus is fitted: a 30° arc across 12 Δx is 3.5 Δx deep; at
 # 8 Δx (2.3 Δx deep) the fit read 51–93° for the margins 0–2 (Δx 0.0625 mm, w 0.5 mm)
 MENISCUS_MIN_STRIPS = 12
+# measure_plug: a late frame whose last step is shorter than this × the median is left out
+# of the suction when numerics.density_relaxation > 0 (its source scales as 1/Δt²)
+SHORT_STEP = 0.75
 
 # Paper Table 1 (2D capillary rise, θ = 30°, Δx = 0.03125 mm, h/Δx = 3.5): width [mm] →
 # (analytical, SPH) heights [mm].  The paper does not say which height it lists.
@@ -586,6 +589,9 @@ def measure_plug(path):
         mean per frame;  in_wall_depth_max : deepest of them [Δx]
     speed_mean, capillary_number : late mean particle speed [m/s] and μ·speed/σ (the
         residual flow of a plug that should be at rest)
+    frames_used, frames_short_step : late frames averaged, and those left out because
+        their last step was shorter than ``SHORT_STEP`` × the late median Δt (only with
+        numerics.density_relaxation, whose source scales as 1/Δt²)
     width [m], theta_set_deg, sigma [N/m], t, suction_series : per frame [s], [Pa]
     """
     from ..scenes.slot_plug import layout
@@ -617,13 +623,21 @@ def measure_plug(path):
         return float(p[axis].mean()), float(p[sel].mean())
 
     series = [middle(fr) for fr in frames]
-    vals = np.array([v for v in (middle(fr) for fr in _late(frames)) if v is not None])
+    late = _late(frames)
+    # with numerics.density_relaxation the source carries α·excess/Δt², so a frame whose
+    # last step was cut short to land on the frame time (Δt halved when the stability
+    # limit falls just below the remaining interval) reads that pressure up to 4× (a
+    # 2D plug at 16 Δx, h/Δx 3.75: one late frame at 0.15 of the others' suction)
+    dts = np.array([fr.dt for fr in late])
+    short = (dts < SHORT_STEP * np.median(dts)) if cfg["numerics.density_relaxation"] > 0 \
+        else np.zeros(len(late), dtype=bool)
+    vals = np.array([v for fr, cut in zip(late, short) if not cut
+                     for v in [middle(fr)] if v is not None])
     if vals.size == 0:
         raise ValueError(f"{path}: no liquid lies 2h clear of both plug ends: the plug "
                          "is too short to read its suction (raise geometry.plug_length)")
     suction = float(vals[:, 0].mean())
     err = float(vals[:, 0].std(ddof=1) / math.sqrt(len(vals))) if len(vals) > 1 else None
-    late = _late(frames)
     xl = [liquid(fr) for fr in late]
     ends = {"top": _slot_tops(xl, w, dx),
             "bottom": _slot_tops([x * np.array([1.0, -1.0]) for x in xl], w, dx)}
@@ -653,6 +667,7 @@ def measure_plug(path):
                                       / dx),
            "speed_mean": speed, "capillary_number": der.mu * speed / der.sigma,
            "width": w, "theta_set_deg": theta, "sigma": der.sigma,
+           "frames_used": int(len(vals)), "frames_short_step": int(np.count_nonzero(short)),
            "t": _nums([fr.t for fr in frames]),
            "suction_series": _nums([np.nan if v is None else v[0] for v in series])}
     out.update(measure_status(path))
@@ -796,6 +811,7 @@ def measure_laplace(path, radius_fraction=0.5):
            "p_virial_implied": implied,
            "virial_error": implied / der.p_virial - 1.0 if der.p_virial else None,
            "sigma_implied": None if slab else dp / dp_exact * der.sigma, "R": R,
+           "frames_used": int(len(vals)), "frames_short_step": int(np.count_nonzero(short)),
            "t": _nums([fr.t for fr in frames]), "dp_series": _nums(series)}
     if slab:
         fr = frames[-1]
