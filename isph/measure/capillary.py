@@ -811,7 +811,6 @@ def measure_laplace(path, radius_fraction=0.5):
            "p_virial_implied": implied,
            "virial_error": implied / der.p_virial - 1.0 if der.p_virial else None,
            "sigma_implied": None if slab else dp / dp_exact * der.sigma, "R": R,
-           "frames_used": int(len(vals)), "frames_short_step": int(np.count_nonzero(short)),
            "t": _nums([fr.t for fr in frames]), "dp_series": _nums(series)}
     if slab:
         fr = frames[-1]
