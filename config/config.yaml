@@ -295,6 +295,13 @@ capillary_rise:                # Table 1: rise in a 2D slot, theta = 30 deg
       - {<<: *rise_isph, name: w0.50mm_smooth_above, geometry.width: 0.5e-3,
          initial.column_height: 5.4e-3, wall.adhesion: smooth, numerics.shifting: 0.5,
          numerics.t_end: 0.2}
+      # the two wider slots on the smooth wall, started near Jurin (session 15, README)
+      - {<<: *rise_isph, name: w0.75mm_smooth, geometry.width: 0.75e-3,
+         initial.column_height: 3.3e-3, wall.adhesion: smooth, numerics.shifting: 0.5,
+         numerics.t_end: 0.15}
+      - {<<: *rise_isph, name: w1.00mm_smooth, geometry.width: 1.0e-3,
+         initial.column_height: 2.5e-3, wall.adhesion: smooth, numerics.shifting: 0.5,
+         numerics.t_end: 0.15}
     threads: 8
     mem_mb: 8000
     runtime: 1440

@@ -18,8 +18,8 @@ killed at any moment leaves every complete frame readable and a status of
 ``running`` — it never looks finished.  ``--resume`` continues from the last complete
 frame and refuses a file written by another scene, config or format version — except a
 raised ``numerics.t_end`` (extend a run) and keys added to isph since the file was written
-(they take their defaults), both recorded in ``message`` and ``resume_history``
-(:func:`resume_config_notes`).
+(they take their defaults), both recorded in ``resume_history`` (and in ``message`` while
+the resumed run goes; :func:`resume_config_notes`).
 """
 from __future__ import annotations
 
