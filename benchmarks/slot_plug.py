@@ -114,7 +114,8 @@ def merge(path, rows):
 
 
 def rise_point(path):
-    """(w/Δx, h/Δx, error_bottom) of a capillary_rise run file's last frame."""
+    """(w/Δx, h/Δx, error_bottom of the last frame, wall.adhesion) of a capillary_rise
+    run file."""
     from isph.io import read_config
     from isph.measure.capillary import measure_rise
     cfg = config.resolve(read_config(path))
@@ -124,8 +125,8 @@ def rise_point(path):
 
 
 def plot(csv_path, png, rises=()):
-    """rise_ratio − 1 (and the centreline's jurin_ratio − 1, dotted) against w/Δx, one line
-    per (h/Δx, adhesion, Δx); rise runs' meniscus-bottom errors as points."""
+    """rise_ratio − 1 against w/Δx, one line per (h/Δx, adhesion, Δx); rise runs'
+    meniscus-bottom errors as triangles (filled with their h/Δx and adhesion's colour)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
