@@ -54,8 +54,8 @@ def flat_pressure(dx, h_ratio, workdir, _cache={}):
             over[k] = plug[k]
         cfg = config.load(ROOT / "config/scenes/static_drop.yaml", over)
         out = Path(workdir) / f"slab_{dx:g}_{h_ratio:g}.h5"
-        done = out.exists() and read_meta(out)["status"] == "ok" \
-            and read_meta(out)["config_digest"] == cfg.digest()  # the same slab, run before
+        meta = read_meta(out) if out.exists() else {}
+        done = meta.get("status") == "ok" and meta.get("config_digest") == cfg.digest()
         if not done and run(cfg, out=str(out), progress=False)[0] != "ok":
             raise RuntimeError(f"the flat slab at dx {dx}, h/dx {h_ratio} did not run to the end")
         _cache[key] = measure_laplace(out)["dp"]

@@ -585,8 +585,8 @@ def measure_plug(path):
     theta_range_deg : (min, max) over both ends and margins 0, 1, 2 Δx
     curvature : mean k of the two ends [1/m];  sigma_implied, sigma_implied_ratio :
         −suction/k [N/m] and its ratio to σ (the tension the arcs carry)
-    in_wall : fluid particles beyond the plates' inner faces (|x| > w/2 + Δx/4), late
-        mean per frame;  in_wall_depth_max : deepest of them [Δx]
+    in_wall : fluid particles inside the plates (more than Δx/4 past a face), late mean
+        per frame;  in_wall_depth_max : deepest of them [Δx] (measure_rise's in_plates)
     speed_mean, capillary_number : late mean particle speed [m/s] and μ·speed/σ (the
         residual flow of a plug that should be at rest)
     frames_used, frames_short_step : late frames averaged, and those left out because
@@ -624,6 +624,7 @@ def measure_plug(path):
 
     series = [middle(fr) for fr in frames]
     late = _late(frames)
+    late_vals = series[len(frames) - len(late):]  # _late is a tail of the frames
     # with numerics.density_relaxation the source carries α·excess/Δt², so a frame whose
     # last step was cut short to land on the frame time (Δt halved when the stability
     # limit falls just below the remaining interval) reads that pressure up to 4× (a
@@ -631,8 +632,7 @@ def measure_plug(path):
     dts = np.array([fr.dt for fr in late])
     short = (dts < SHORT_STEP * np.median(dts)) if cfg["numerics.density_relaxation"] > 0 \
         else np.zeros(len(late), dtype=bool)
-    vals = np.array([v for fr, cut in zip(late, short) if not cut
-                     for v in [middle(fr)] if v is not None])
+    vals = np.array([v for v, cut in zip(late_vals, short) if not cut and v is not None])
     if vals.size == 0:
         raise ValueError(f"{path}: no liquid lies 2h clear of both plug ends: the plug "
                          "is too short to read its suction (raise geometry.plug_length)")
@@ -651,7 +651,7 @@ def measure_plug(path):
             rng += [v["theta_deg"] for v in fits.values() if not v["at_bound"]]
     k = float(np.mean(ks)) if len(ks) == 2 else None
     sig = -suction / k if k else None
-    beyond = [d[d > 0.25 * dx] for d in (np.abs(x[:, 0]) - 0.5 * w for x in xl)]
+    inside = _in_plates(xl, w, lay["plate_thickness"], dx, -lay["overhang"])
     speed = float(np.mean([np.linalg.norm(fr.v[_fluid(fr)], axis=1).mean() for fr in late]))
     thetas = [v for v in th.values() if v is not None]
     out = {"suction": suction, "suction_err": _num(err),
@@ -662,9 +662,7 @@ def measure_plug(path):
            "theta_range_deg": [min(rng), max(rng)] if rng else None,
            "curvature": _num(k), "sigma_implied": _num(sig),
            "sigma_implied_ratio": None if sig is None else _num(sig / der.sigma),
-           "in_wall": float(np.mean([b.size for b in beyond])),
-           "in_wall_depth_max": float(max((b.max() for b in beyond if b.size), default=0.0)
-                                      / dx),
+           "in_wall": inside["in_plates"], "in_wall_depth_max": inside["in_plates_depth_max"],
            "speed_mean": speed, "capillary_number": der.mu * speed / der.sigma,
            "width": w, "theta_set_deg": theta, "sigma": der.sigma,
            "frames_used": int(len(vals)), "frames_short_step": int(np.count_nonzero(short)),

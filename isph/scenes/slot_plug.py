@@ -9,10 +9,12 @@ its two ends cut as circular arcs that meet the plates at θ = ``wall.contact_an
 
 What it measures (``isph measure plug``).  At rest both ends are arcs of curvature
 k = 2 cos θ_m / w (θ_m the apparent angle), and the liquid between them stands at the
-capillary suction p − p_o = −σ k.  That suction is what holds a column in a slot: Jurin's
-ρ g h_b = 2σ cos θ / w is the same balance with gravity, so −(p − p_o) w / (2σ cos θ) is
-the ratio h_b/h_J that a capillary rise in the same slot would reach — the rise's
-meniscus without its reservoir, its gravity, or its slow viscous approach (a column
+capillary suction p − p_o = −σ k.  That suction is what a column in the slot hangs from:
+Jurin's ρ g h_b = 2σ cos θ / w is the same balance with gravity, so (p_flat − (p − p_o))
+w / (2σ cos θ), p_flat the bulk pressure under a flat surface, is the ratio h_b/h_J of a
+column held by this meniscus (``isph measure plug``; rise runs started below Jurin stop
+1.6–6 points lower, README) — the rise's meniscus without its reservoir, its gravity, or
+its slow viscous approach (a column
 creeps to its height with τ ≈ 12μh/(ρgw²), 0.1–0.2 s; a plug settles in the meniscus's
 own time).  Slots of w/Δx = 8 … 32 at one h/Δx show how the slot's apparent angle and
 suction converge with the meniscus radius in kernel units.
