@@ -120,6 +120,10 @@ CORE: dict[str, Param] = {
                                "(Lind et al. 2012) after each step, δr = −A h² ∇C, tangential "
                                "only at free surfaces, velocity carried by a Taylor step; 0 = "
                                "off, the paper's method (isph/shifting.py)", lo=0.0, hi=2.0),
+    "numerics.reorder": Param(True, "bool", "-", "sort the fluid particles in memory along a "
+                              "Morton curve of cells of edge h after every output frame "
+                              "(cache locality; frames are written in id order, results "
+                              "change only by round-off; isph/ordering.py)"),
     "numerics.preconditioner": Param("auto", "choice", "-", "PPE preconditioner: auto "
                                      "(default: jacobi until a solve needs more than 60 (2D) / "
                                      "50 (3D) iterations or fails, then amg for the rest of the "

@@ -14,6 +14,8 @@ Each step (paper Eqs. 4–10):
 6. **Correct** u^{n+1} = u** − Δt ∇p/ρ (so ∇·u^{n+1} = 0); f^{n+1} = a*^{n+1} − ∇p/ρ.
 7. **Advance** time; stability guard; frame output.  ``bodies.stop_reason()`` (if
    it returns a message) ends the run early with status ``ok`` after a last frame.
+   After each frame the fluid particles are re-sorted in memory for locality
+   (``numerics.reorder``, :mod:`isph.ordering`); frames are written in id order.
 
 Why the pressure is a full-step projection and not averaged like the other forces:
 with u^{n+1} = u^n + ½Δt(f^n + f^{n+1}) and p^{n+1} chosen so that ∇·u^{n+1} = 0, the
@@ -35,7 +37,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import forces, neighbors, shifting
+from . import forces, neighbors, ordering, shifting
 from .io import Frame
 from .kinds import FLUID
 from .pressure import PPE, PressureSolveError
@@ -159,6 +161,7 @@ class Simulation:
         if self.shifting > 0:
             self.log["shift_max"] = []  # largest shift of the step [m]
         self.dt0 = None
+        self.reorder = bool(cfg["numerics.reorder"])
         n = len(setup.x)
         if state is None:
             x = setup.x.copy()
@@ -171,6 +174,9 @@ class Simulation:
             self.state = state
             if bodies_state is not None and self.bodies is not None:
                 self.bodies.load_state(bodies_state)
+            if self.reorder:
+                # the state of a frame, sorted as the run that wrote it sorted it then
+                self._reorder()
             self._neighbours()
         self.gw = np.zeros_like(self.state.x)  # g − a_wall per particle
         self._update_gw()
@@ -180,6 +186,24 @@ class Simulation:
         self.gw[:] = self.der.g
         if self.bodies is not None:
             self.bodies.wall_accelerations(self.state, self.gw, self.der.g)
+
+    def _reorder(self):
+        """Sort the fluid rows of every per-particle array along the Morton curve
+        (:func:`isph.ordering.locality_order`; walls and solids keep their rows), and
+        rebuild the neighbour list in the new order."""
+        st, nf = self.state, self.nf
+        if nf < 2:
+            return
+        perm = ordering.locality_order(st.x[:nf], self.der.h, st.id[:nf])
+        if np.array_equal(perm, np.arange(nf)):
+            return
+        arrays = [st.x, st.v, st.a, st.p, st.id]  # (gw, fdef, L: recomputed every step)
+        if st.a_star is not None:
+            arrays.append(st.a_star)
+        for arr in arrays:
+            arr[:nf] = arr[:nf][perm]
+        if hasattr(self, "indptr"):
+            self._neighbours()
 
     def _neighbours(self):
         t0 = time.perf_counter()
@@ -318,13 +342,16 @@ class Simulation:
                            f"(first step {self.dt0:.3e} s)")
 
     def frame(self):
+        """The state as a Frame, rows in id order (whatever the order in memory)."""
         st = self.state
+        rows = np.empty(len(st.id), dtype=np.int64)
+        rows[st.id] = np.arange(len(st.id))  # rows[k]: the row holding particle id k
         p_phys = st.p.copy()
         p_phys[: self.nf] += self.der.p_virial
         bodies = self.bodies.state_dict() if self.bodies is not None else {}
-        return Frame(t=st.t, step=st.step, dt=st.dt, x=st.x.copy(), v=st.v.copy(),
-                     p=p_phys, p_raw=st.p.copy(), kind=st.kind, id=st.id, a=st.a.copy(),
-                     a_star=st.a_star.copy(),
+        return Frame(t=st.t, step=st.step, dt=st.dt, x=st.x[rows], v=st.v[rows],
+                     p=p_phys[rows], p_raw=st.p[rows], kind=st.kind[rows], id=st.id[rows],
+                     a=st.a[rows], a_star=st.a_star[rows],
                      bodies=bodies, extra={"a_star_max": st.a_star_max,
                                            "dt0": self.dt0 if self.dt0 is not None else 0.0,
                                            "ppe_amg": 1.0 if self.ppe.use_amg else 0.0})
@@ -346,6 +373,8 @@ class Simulation:
         if self.writer is not None and nframes == 0:
             self.writer.write_frame(self.frame())
             nframes = 1
+        if self.reorder and nframes <= 1 and st.step == 0:
+            self._reorder()  # the sort after frame 0 (a resumed state was sorted on load)
         next_out = nframes * every
         status, message = "ok", ""
         eps_t = 1e-9 * every
@@ -392,6 +421,8 @@ class Simulation:
                     # a run resumed from this frame starts with a fresh AMG hierarchy:
                     # so does this one (bitwise resumes)
                     self.ppe.reset_preconditioner()
+                    if self.reorder:
+                        self._reorder()  # a resumed run sorts this frame's state alike
                     self.timings.add("output", t0)
                 prog.update(st, self.ppe.last_iterations)
                 if stop:

@@ -1,0 +1,133 @@
+"""Particle order in memory and the cost of a step (issue 7; ``numerics.reorder``).
+
+Two measurements, each in one process with its variants stepped alternately (a busy
+machine slows all alike; the fastest step of each is reported):
+
+* ``--cases``: a drop as the scene builds it (lattice order), the same drop with its
+  particles shuffled (the limit of a run that has mixed its liquid and never sorted), and
+  sorted along the Morton curve of :mod:`isph.ordering` (what ``numerics.reorder`` holds
+  after every frame).
+* ``--run FILE.h5 ...``: the last frame of a run, stepped in the order an unsorted run
+  holds at that point (id order: the scene's initial order, moved by the flow) and
+  sorted — what the sort buys on that run's own flow.
+
+    python benchmarks/reorder.py --threads 1 --out results/bench/reorder.csv
+    python benchmarks/reorder.py --threads 1 --cases none --run RUN.h5 --out F.csv
+
+Columns: ``step_s`` and per-phase seconds (fastest of ``--steps``), ``ceiling_s`` (the
+bare pair loop over the same list, :func:`isph.bench.ceiling`), ``step_vs_first`` (this
+order's step over the first order's of the same case), ``particle_steps_per_s``.
+"""
+import argparse
+import sys
+
+import numpy as np
+
+from isph import bench, config, ordering
+from isph._numba import set_threads
+from isph.integrator import Simulation, State
+from isph.io import read_config, read_frames, read_meta
+from isph.kinds import FLUID
+from isph.run import build
+
+CASES = {"drop3d": 50_000, "drop2d": 100_000}
+
+
+def _drop(case, n, order):
+    c = bench.CASES[case]
+    cfg = config.resolve({"scene": c["scene"]}, {
+        "dim": c["dim"], "numerics.dx": bench._dx_for(c, n), "numerics.h_ratio": c["h_ratio"],
+        "numerics.t_end": 1.0, "output.every": 1.0, "output.progress": False,
+        "numerics.preconditioner": bench.PRECONDITIONER})
+    der, setup = build(cfg)
+    nf = int(np.sum(setup.kind == FLUID))
+    if order == "shuffled":
+        perm = np.random.default_rng(0).permutation(nf)
+    elif order == "sorted":
+        perm = ordering.locality_order(setup.x[:nf], der.h, np.arange(nf))
+    else:
+        perm = np.arange(nf)
+    setup.x[:nf] = setup.x[:nf][perm]
+    setup.v[:nf] = setup.v[:nf][perm]
+    return Simulation(cfg, der, setup)
+
+
+def _from_run(path, order):
+    """A Simulation at the last frame of ``path`` (unsorted, or sorted as on resume)."""
+    cfg = config.resolve(read_config(path), {"output.progress": False,
+                                             "numerics.reorder": order == "sorted"})
+    der, setup = build(cfg)
+    fr = None
+    for fr in read_frames(path):
+        pass
+    st = State(t=fr.t, step=fr.step, x=fr.x.copy(), v=fr.v.copy(), a=fr.a.copy(),
+               p=fr.p_raw.copy(), kind=fr.kind.copy(), id=fr.id.copy(), dt=fr.dt,
+               a_star_max=float(fr.extra.get("a_star_max", 0.0)), a_star=fr.a_star.copy())
+    sim = Simulation(cfg, der, setup, state=st, bodies_state=fr.bodies or None)
+    sim.ppe.use_amg = bool(fr.extra.get("ppe_amg", 0.0)) and sim.ppe._auto_can_switch()
+    return sim
+
+
+def compare(label, sims, steps):
+    """Step the sims alternately; one row per order."""
+    for sim in sims.values():
+        for _ in range(2):  # buffers sized, serial/parallel costs learnt
+            sim.step(sim.time_step())
+    recs = {k: [] for k in sims}
+    names = list(sims)
+    for s in range(steps):
+        for k in (names if s % 2 == 0 else names[::-1]):
+            recs[k].append(bench._step_record(sims[k]))
+    rows = []
+    first = min(r["step"] for r in recs[names[0]])
+    for k in names:
+        r = recs[k]
+        sim = sims[k]
+        row = {"case": label, "order": k, "N": len(sim.state.x), "n_fluid": sim.nf,
+               "neighbours": float(sim.indptr[sim.nf] / sim.nf), "steps": steps}
+        for ph in bench.PHASES + ("step", "ceiling"):
+            row[f"{ph}_s"] = float(min(x[ph] for x in r))
+        row["step_vs_first"] = row["step_s"] / first
+        row["ppe_iterations"] = float(np.mean([x["it"] for x in r]))
+        row["particle_steps_per_s"] = row["N"] / row["step_s"]
+        rows.append(row)
+        print(f"{label:28s} {k:9s} step {row['step_s']:.4f} s ({row['step_vs_first']:.3f}x) "
+              f"ceiling {row['ceiling_s'] * 1e3:.2f} ms  it {row['ppe_iterations']:.1f}",
+              flush=True)
+    return rows
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--cases", default="drop3d:50000,drop2d:100000",
+                   help="case:N,... (isph.bench cases) or 'none'")
+    p.add_argument("--run", nargs="*", default=[], help="run files: step their last frame")
+    p.add_argument("--steps", type=int, default=4)
+    p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--out", default="results/bench/reorder.csv")
+    a = p.parse_args(argv)
+    if a.steps < 1:
+        p.error("--steps must be ≥ 1")
+    set_threads(a.threads)
+    rows = []
+    if a.cases != "none":
+        for item in a.cases.split(","):
+            case, _, n = item.partition(":")
+            if case not in bench.CASES:
+                p.error(f"unknown case {case!r} (known: {', '.join(bench.CASES)})")
+            n = int(n) if n else CASES[case]
+            bench._warm_compile(bench.CASES[case])
+            sims = {o: _drop(case, n, o) for o in ("lattice", "shuffled", "sorted")}
+            rows += compare(f"{case} N~{n}", sims, a.steps)
+    for path in a.run:
+        meta = read_meta(path)
+        sims = {o: _from_run(path, o) for o in ("id_order", "sorted")}
+        rows += compare(f"{meta['scene']} t={sims['sorted'].state.t:.4g}s", sims, a.steps)
+    for r in rows:
+        r["threads"] = a.threads
+    bench.write_rows(a.out, rows)
+    print(f"wrote {a.out}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
