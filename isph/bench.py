@@ -6,8 +6,8 @@ Parts (each size runs in its own subprocess, so its memory high-water mark is it
 
 ``core``     the issue's two cases: the 2D oscillating drop at A/Δx = 80, h/Δx = 3.75
              and a 3D oscillating drop at h/Δx = 3 with ~5×10⁴ particles.
-``scaling``  N = 10³ … 10⁶ (2D) and 10³ … 10⁵ (3D) of the same drops; log–log slope of
-             the time per step (and per phase) against N.
+``scaling``  N = 10³ … 10⁶ (2D and 3D; 3D 10⁶ peaks at ≈ 8 GiB) of the same drops; log–log
+             slope of the time per step (and per phase) against N.
 ``threads``  1 → 2 numba threads, *interleaved step by step in one process* (the kernels'
              results do not depend on the thread count, so the run is the same run), so
              that a busy machine slows both alike.
@@ -250,7 +250,7 @@ def one(case_name, n_target, steps, threads, mode="plain"):
 PLANS = {
     "core": {"drop2d": [4000], "drop3d": [50_000]},  # A/Δx = 80 ↔ N ≈ 4,020 in 2D
     "scaling": {"drop2d": [1000, 10_000, 100_000, 1_000_000],
-                "drop3d": [1000, 10_000, 50_000, 100_000]},
+                "drop3d": [1000, 10_000, 50_000, 100_000, 1_000_000]},
     "threads": {"drop2d": [20_000], "drop3d": [10_000]},
 }
 QUICK = {
@@ -374,6 +374,8 @@ def main(argv=None):
     p.add_argument("--threads", type=int, default=os.cpu_count())
     p.add_argument("--steps", type=int, default=5)
     p.add_argument("--max-n", type=int, default=None, help="skip sizes above this N")
+    p.add_argument("--cases", default=None,
+                   help=f"comma-separated subset of {', '.join(CASES)} (default: all)")
     p.add_argument("--preconditioner", choices=("auto", "jacobi", "amg"), default="auto",
                    help="numerics.preconditioner of the PPE (auto: the engine's default, "
                         "jacobi until a solve needs many iterations, then amg; amg: "
@@ -387,12 +389,18 @@ def main(argv=None):
                                       a.child[2])))
         return 0
     plans = QUICK if a.quick else PLANS
+    cases = None if a.cases is None else a.cases.split(",")
+    if cases is not None and not set(cases) <= set(CASES):
+        p.error(f"--cases: unknown {', '.join(sorted(set(cases) - set(CASES)))} "
+                f"(known: {', '.join(CASES)})")
     out = Path(a.out_dir)
     out.mkdir(parents=True, exist_ok=True)
     results = {}
     for part in a.parts.split(","):
         rows = []
         for case, sizes in plans[part].items():
+            if cases is not None and case not in cases:
+                continue
             for n in sizes:
                 if a.max_n and n > a.max_n:
                     continue

@@ -185,3 +185,10 @@ def test_tidy_table_row_per_run():
     assert r0["class"] == "stable" and r1["class"] == "unstable"
     assert r0["resolution"] == 20 and r0["oscillation.period"] == 2.2
     assert pd.isna(r1["measured"]) and pd.isna(r1["wall_s"])
+
+
+def test_bench_names_an_unknown_case(capsys):
+    from isph import bench
+    with pytest.raises(SystemExit):
+        bench.main(["--parts", "scaling", "--cases", "drop3d,drop4d", "--out-dir", "unused"])
+    assert "drop4d" in capsys.readouterr().err

@@ -4,7 +4,7 @@
 # Self-contained: its config defaults, rules and scripts are here and in isph/bench.py,
 # benchmarks/baseline_compare.py, benchmarks/amg_vcycle.py, benchmarks/pysph_compare.py.
 #
-#   snakemake --cores 2 bench          core cases + scaling (2D to 1e6, 3D to 1e5) +
+#   snakemake --cores 2 bench          core cases + scaling (2D and 3D to 1e6; 3D 1e6 ≈ 8 GiB) +
 #                                      threads + baseline: about an hour on 2 cores
 #   snakemake --cores 2 bench_quick    small sizes, a few minutes
 #   snakemake --cores 2 bench_pysph    elliptical drop vs PySPH (needs bench.pysph_python)
@@ -13,6 +13,7 @@
 #   results/bench/{core,scaling,scaling_fit,threads}.csv, results/bench/bench.png
 #   results/bench/baseline.csv          old vs new engine, interleaved in one process
 #   results/bench/amg_vcycle.csv        AMG preconditioner: compiled cycle, kept hierarchy
+#   results/bench/reorder.csv           particle order in memory: lattice, shuffled, sorted
 #   results/bench/pysph.csv, pysph.png  semi-axis error vs wall time, particle-steps/s
 #   (bench_quick: the same under results/bench/quick/)
 #
@@ -31,7 +32,7 @@
 #     isph_dx: [0.1, 0.07, 0.05, 0.035, 0.025]   # isph Δx for the same drop (R = 1)
 #     isph_h_ratio: [1.3, 3.0]
 #     runtime: 120            # minutes per job (Slurm -t)
-#     mem_mb: 16000           # Slurm --mem (the 1e6-particle 2D size needs ~3 GB)
+#     mem_mb: 16000           # Slurm --mem (the 1e6-particle sizes need ~3 GB in 2D, ~8 GiB in 3D)
 import sys as _bench_sys
 from pathlib import Path as _BenchPath
 
@@ -50,6 +51,7 @@ rule bench:
         expand("results/bench/{f}", f=BENCH_FILES),
         "results/bench/baseline.csv",
         "results/bench/amg_vcycle.csv",
+        "results/bench/reorder.csv",
 
 
 rule bench_quick:
@@ -139,6 +141,28 @@ rule bench_amg:
         "../envs/isph.yaml"
     shell:
         "{params.py} {params.repo}/benchmarks/amg_vcycle.py --threads {threads} "
+        "--out {output} > {log} 2>&1"
+
+
+rule bench_reorder:
+    """Particle order in memory: a drop in lattice order, shuffled and Morton-sorted
+    (numerics.reorder), stepped alternately in one process (benchmarks/reorder.py;
+    ~5 min on 1 core)."""
+    output:
+        "results/bench/reorder.csv",
+    log:
+        "results/logs/bench/reorder.log",
+    params:
+        py=BENCH_PY,
+        repo=BENCH_REPO,
+    threads: BENCH["compare_threads"]
+    resources:
+        mem_mb=4000,
+        runtime=30,
+    conda:
+        "../envs/isph.yaml"
+    shell:
+        "{params.py} {params.repo}/benchmarks/reorder.py --threads {threads} "
         "--out {output} > {log} 2>&1"
 
 
