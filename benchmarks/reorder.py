@@ -25,20 +25,19 @@ import numpy as np
 
 from isph import bench, config, ordering
 from isph._numba import set_threads
-from isph.integrator import Simulation, State
+from isph.integrator import Simulation
 from isph.io import read_config, read_frames, read_meta
 from isph.kinds import FLUID
-from isph.run import build
+from isph.run import build, state_from_frame
 
 CASES = {"drop3d": 50_000, "drop2d": 100_000}
 
 
 def _drop(case, n, order):
     c = bench.CASES[case]
-    cfg = config.resolve({"scene": c["scene"]}, {
-        "dim": c["dim"], "numerics.dx": bench._dx_for(c, n), "numerics.h_ratio": c["h_ratio"],
-        "numerics.t_end": 1.0, "output.every": 1.0, "output.progress": False,
-        "numerics.preconditioner": bench.PRECONDITIONER})
+    cfg = config.resolve({"scene": c["scene"]},
+                         dict(bench.case_overrides(c, bench._dx_for(c, n)),
+                              **{"output.progress": False}))
     der, setup = build(cfg)
     nf = int(np.sum(setup.kind == FLUID))
     if order == "shuffled":
@@ -60,10 +59,8 @@ def _from_run(path, order):
     fr = None
     for fr in read_frames(path):
         pass
-    st = State(t=fr.t, step=fr.step, x=fr.x.copy(), v=fr.v.copy(), a=fr.a.copy(),
-               p=fr.p_raw.copy(), kind=fr.kind.copy(), id=fr.id.copy(), dt=fr.dt,
-               a_star_max=float(fr.extra.get("a_star_max", 0.0)), a_star=fr.a_star.copy())
-    sim = Simulation(cfg, der, setup, state=st, bodies_state=fr.bodies or None)
+    sim = Simulation(cfg, der, setup, state=state_from_frame(fr),
+                     bodies_state=fr.bodies or None)
     sim.ppe.use_amg = bool(fr.extra.get("ppe_amg", 0.0)) and sim.ppe._auto_can_switch()
     return sim
 

@@ -144,11 +144,15 @@ def simulation(scene, over):
     return Simulation(cfg, der, setup)
 
 
+def case_overrides(case, dx, t_end=1.0):
+    """The config overrides of a benchmark case (a CASES entry) at spacing dx [m]."""
+    return {"dim": case["dim"], "numerics.dx": dx, "numerics.h_ratio": case["h_ratio"],
+            "numerics.t_end": t_end, "output.every": t_end,
+            "numerics.preconditioner": PRECONDITIONER}
+
+
 def _sim(case, dx, t_end=1.0):
-    return simulation(case["scene"], {
-        "dim": case["dim"], "numerics.dx": dx, "numerics.h_ratio": case["h_ratio"],
-        "numerics.t_end": t_end, "output.every": t_end,
-        "numerics.preconditioner": PRECONDITIONER})
+    return simulation(case["scene"], case_overrides(case, dx, t_end))
 
 
 def _warm_compile(case):

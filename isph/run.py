@@ -22,6 +22,13 @@ def build(cfg):
     return der, setup
 
 
+def state_from_frame(fr):
+    """The integrator's State at a written Frame (what a resumed run starts from)."""
+    return State(t=fr.t, step=fr.step, x=fr.x.copy(), v=fr.v.copy(), a=fr.a.copy(),
+                 p=fr.p_raw.copy(), kind=fr.kind.copy(), id=fr.id.copy(), dt=fr.dt,
+                 a_star_max=float(fr.extra.get("a_star_max", 0.0)), a_star=fr.a_star.copy())
+
+
 def run(cfg, out=None, resume=False, progress=True):
     """Run ``cfg`` (a resolved Config).  Returns (status, message, sim)."""
     der, setup = build(cfg)
@@ -34,10 +41,7 @@ def run(cfg, out=None, resume=False, progress=True):
         if fr is None:
             resume = False
         else:
-            state = State(t=fr.t, step=fr.step, x=fr.x.copy(), v=fr.v.copy(), a=fr.a.copy(),
-                          p=fr.p_raw.copy(), kind=fr.kind.copy(), id=fr.id.copy(), dt=fr.dt,
-                          a_star_max=float(fr.extra.get("a_star_max", 0.0)),
-                          a_star=fr.a_star.copy())
+            state = state_from_frame(fr)
             bodies_state = fr.bodies or None
             sim_dt0 = float(fr.extra.get("dt0", 0.0)) or None
             writer.truncate_log(fr.step)
