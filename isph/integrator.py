@@ -313,14 +313,14 @@ class Simulation:
         st.p = p
         # 7b. optional particle shifting (isph/shifting.py), at r^{n+1} on this step's list
         if self.shifting > 0:
-            t0 = time.perf_counter()
+            t0 = self.timings.add("forces", t0)  # the correction, then the shift on its own
             dr, du = shifting.shift(st.x, st.v, st.kind, nf, self.indptr, self.indices,
                                     self.lengths, self.der.h, self.der.dx, self.shifting,
                                     self.ppe.ksum_full)
             st.x[:nf] += dr
             st.v[:nf] += du
             self.shift_max = float(np.max(np.linalg.norm(dr, axis=1), initial=0.0))
-            self.timings.add("shifting", t0)
+            t0 = self.timings.add("shifting", t0)
         # 8. advance
         st.t += dt
         st.step += 1

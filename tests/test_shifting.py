@@ -239,3 +239,23 @@ def test_resume_with_shifting_is_bitwise(tmp_path):
     la, lb = read_meta(a)["log"], read_meta(b)["log"]
     assert np.array_equal(la["shift_max"], lb["shift_max"])
     assert 0 < la["shift_max"].max() <= shifting.CAP * cfg["numerics.dx"] * (1 + 1e-12)
+
+
+def test_phase_timings_count_the_shift_once():
+    """With shifting on, the phase timers cover disjoint intervals of a step (they
+    double-counted the shift under "forces" until session 16): their sum cannot exceed
+    the step's own wall time."""
+    import time
+
+    from isph.bench import simulation
+    sim = simulation("oscillating_drop", {"numerics.dx": 0.1, "numerics.h_ratio": 3.0,
+                                          "numerics.shifting": 0.5})
+    sim.step(sim.time_step())
+    before = dict(sim.timings.seconds)
+    t0 = time.perf_counter()
+    for _ in range(3):
+        sim.step(sim.time_step())
+    wall = time.perf_counter() - t0
+    spent = {k: sim.timings.seconds[k] - before[k] for k in before}
+    assert spent["shifting"] > 0.0
+    assert sum(spent.values()) <= wall
