@@ -26,9 +26,9 @@ import numpy as np
 from isph import bench, config, ordering
 from isph._numba import set_threads
 from isph.integrator import Simulation
-from isph.io import read_config, read_frames, read_meta
+from isph.io import read_config, read_last_frame, read_meta
 from isph.kinds import FLUID
-from isph.run import build, state_from_frame
+from isph.run import build, simulation_from_frame
 
 CASES = {"drop3d": 50_000, "drop2d": 100_000}
 
@@ -56,13 +56,10 @@ def _from_run(path, order):
     cfg = config.resolve(read_config(path), {"output.progress": False,
                                              "numerics.reorder": order == "sorted"})
     der, setup = build(cfg)
-    fr = None
-    for fr in read_frames(path):
-        pass
-    sim = Simulation(cfg, der, setup, state=state_from_frame(fr),
-                     bodies_state=fr.bodies or None)
-    sim.ppe.use_amg = bool(fr.extra.get("ppe_amg", 0.0)) and sim.ppe._auto_can_switch()
-    return sim
+    fr = read_last_frame(path)
+    if fr is None:
+        raise SystemExit(f"{path}: no frame to step from")
+    return simulation_from_frame(cfg, der, setup, fr)
 
 
 def compare(label, sims, steps):
@@ -96,7 +93,7 @@ def compare(label, sims, steps):
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--cases", default="drop3d:50000,drop2d:100000",
+    p.add_argument("--cases", default=",".join(f"{c}:{n}" for c, n in CASES.items()),
                    help="case:N,... (isph.bench cases) or 'none'")
     p.add_argument("--run", nargs="*", default=[], help="run files: step their last frame")
     p.add_argument("--steps", type=int, default=4)

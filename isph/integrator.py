@@ -174,9 +174,9 @@ class Simulation:
             self.state = state
             if bodies_state is not None and self.bodies is not None:
                 self.bodies.load_state(bodies_state)
-            if self.reorder:
-                # the state of a frame, sorted as the run that wrote it sorted it then
-                self._reorder()
+        # sorted from the start (frames are written in id order either way) and after
+        # every frame; a resumed state is sorted as the run that wrote its frame had it
+        if (self.reorder and self._reorder()) or state is not None:
             self._neighbours()
         self.gw = np.zeros_like(self.state.x)  # g − a_wall per particle
         self._update_gw()
@@ -189,21 +189,22 @@ class Simulation:
 
     def _reorder(self):
         """Sort the fluid rows of every per-particle array along the Morton curve
-        (:func:`isph.ordering.locality_order`; walls and solids keep their rows), and
-        rebuild the neighbour list in the new order."""
+        (:func:`isph.ordering.locality_order`; walls and solids keep their rows).  Returns
+        whether anything moved; then the neighbour list is stale (the caller rebuilds it)
+        and the PPE's kept AMG hierarchy, which is tied to the row order, is dropped."""
         st, nf = self.state, self.nf
         if nf < 2:
-            return
+            return False
         perm = ordering.locality_order(st.x[:nf], self.der.h, st.id[:nf])
         if np.array_equal(perm, np.arange(nf)):
-            return
+            return False
         arrays = [st.x, st.v, st.a, st.p, st.id]  # (gw, fdef, L: recomputed every step)
         if st.a_star is not None:
             arrays.append(st.a_star)
         for arr in arrays:
             arr[:nf] = arr[:nf][perm]
-        if hasattr(self, "indptr"):
-            self._neighbours()
+        self.ppe.reset_preconditioner()
+        return True
 
     def _neighbours(self):
         t0 = time.perf_counter()
@@ -373,8 +374,6 @@ class Simulation:
         if self.writer is not None and nframes == 0:
             self.writer.write_frame(self.frame())
             nframes = 1
-        if self.reorder and nframes <= 1 and st.step == 0:
-            self._reorder()  # the sort after frame 0 (a resumed state was sorted on load)
         next_out = nframes * every
         status, message = "ok", ""
         eps_t = 1e-9 * every
@@ -421,9 +420,11 @@ class Simulation:
                     # a run resumed from this frame starts with a fresh AMG hierarchy:
                     # so does this one (bitwise resumes)
                     self.ppe.reset_preconditioner()
-                    if self.reorder:
-                        self._reorder()  # a resumed run sorts this frame's state alike
+                    # a resumed run sorts this frame's state alike
+                    moved = self.reorder and self._reorder()
                     self.timings.add("output", t0)
+                    if moved:
+                        self._neighbours()  # (timed as neighbours, not output)
                 prog.update(st, self.ppe.last_iterations)
                 if stop:
                     message = f"stopped early: {stop}"

@@ -275,6 +275,13 @@ def read_frames(path, every=1):
             yield _read_frame(f["frames"][n])
 
 
+def read_last_frame(path):
+    """The last complete frame of a run file (None if it has none)."""
+    with h5py.File(path, "r") as f:
+        names = _frame_names(f)
+        return _read_frame(f["frames"][names[-1]]) if names else None
+
+
 def read_meta(path):
     """Root attributes and the per-step log of a run file."""
     with h5py.File(path, "r") as f:

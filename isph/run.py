@@ -22,36 +22,32 @@ def build(cfg):
     return der, setup
 
 
-def state_from_frame(fr):
-    """The integrator's State at a written Frame (what a resumed run starts from)."""
-    return State(t=fr.t, step=fr.step, x=fr.x.copy(), v=fr.v.copy(), a=fr.a.copy(),
-                 p=fr.p_raw.copy(), kind=fr.kind.copy(), id=fr.id.copy(), dt=fr.dt,
-                 a_star_max=float(fr.extra.get("a_star_max", 0.0)), a_star=fr.a_star.copy())
+def simulation_from_frame(cfg, der, setup, fr, writer=None):
+    """The Simulation a run resumed from the written Frame ``fr`` continues with: its
+    state, rigid bodies, first Δt (the collapse guard) and, for ``auto``, the
+    preconditioner the run had reached."""
+    state = State(t=fr.t, step=fr.step, x=fr.x.copy(), v=fr.v.copy(), a=fr.a.copy(),
+                  p=fr.p_raw.copy(), kind=fr.kind.copy(), id=fr.id.copy(), dt=fr.dt,
+                  a_star_max=float(fr.extra.get("a_star_max", 0.0)), a_star=fr.a_star.copy())
+    sim = Simulation(cfg, der, setup, writer=writer, state=state,
+                     bodies_state=fr.bodies or None)
+    dt0 = float(fr.extra.get("dt0", 0.0))
+    if dt0:
+        sim.dt0 = dt0
+    sim.ppe.use_amg = bool(fr.extra.get("ppe_amg", 0.0)) and sim.ppe._auto_can_switch()
+    return sim
 
 
 def run(cfg, out=None, resume=False, progress=True):
     """Run ``cfg`` (a resolved Config).  Returns (status, message, sim)."""
     der, setup = build(cfg)
     writer = RunFile(out, cfg, cfg["scene"], cfg["dim"], resume=resume) if out else None
-    state = None
-    bodies_state = None
-    sim_dt0 = None
-    if resume:
-        fr = writer.last_frame()
-        if fr is None:
-            resume = False
-        else:
-            state = state_from_frame(fr)
-            bodies_state = fr.bodies or None
-            sim_dt0 = float(fr.extra.get("dt0", 0.0)) or None
-            writer.truncate_log(fr.step)
+    fr = writer.last_frame() if resume else None
+    if fr is not None:
+        writer.truncate_log(fr.step)
     try:
-        sim = Simulation(cfg, der, setup, writer=writer, state=state, bodies_state=bodies_state)
-        if sim_dt0:
-            sim.dt0 = sim_dt0
-        if resume and state is not None:
-            # numerics.preconditioner auto: resume on the preconditioner the run had reached
-            sim.ppe.use_amg = bool(fr.extra.get("ppe_amg", 0.0)) and sim.ppe._auto_can_switch()
+        sim = (Simulation(cfg, der, setup, writer=writer) if fr is None
+               else simulation_from_frame(cfg, der, setup, fr, writer=writer))
         status, message = sim.run(progress=progress)
     except BaseException as e:
         if writer is not None:

@@ -70,3 +70,17 @@ def test_sorted_run_is_the_same_run_written_in_id_order(tmp_path):
         scale = np.abs(fb.p).max()
         assert np.abs(fa.p - fb.p).max() < 1e-8 * scale
 
+
+def test_a_sort_drops_the_kept_amg_hierarchy():
+    """The AMG hierarchy kept over several solves is tied to the row order: after a sort
+    the next solve must build its own (as a run resumed from that frame does)."""
+    from isph.integrator import Simulation
+    from isph.run import build
+    kept = {}
+    for reorder in (False, True):
+        cfg = config.load(SCENE, dict(OVER, **{"numerics.preconditioner": "amg",
+                                               "numerics.reorder": reorder}))
+        der, setup = build(cfg)
+        sim = Simulation(cfg, der, setup)  # its initial projection solves with AMG
+        kept[reorder] = sim.ppe._vcycle is not None
+    assert kept == {False: True, True: False}
