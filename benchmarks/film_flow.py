@@ -33,7 +33,7 @@ import numpy as np
 from isph import config
 from isph._numba import set_threads
 from isph.integrator import Simulation, State
-from isph.io import RunFile, read_frames
+from isph.io import RunFile, read_frames, read_last_frame
 from isph.run import build, run
 
 H, RHO, MU, SIGMA = 0.5e-3, 1000.0, 0.005, 0.01419
@@ -102,7 +102,7 @@ def run_film(cfg, path, start_from=None):
         status = run(cfg, out=path, progress=False)[0]
     else:
         der, setup = build(cfg)
-        fr = list(read_frames(start_from))[-1]
+        fr = read_last_frame(start_from)
         zero = np.zeros_like(fr.x)
         state = State(t=0.0, step=0, x=fr.x, v=zero.copy(), a=zero.copy(), p=fr.p_raw,
                       kind=fr.kind, id=fr.id, dt=0.0, a_star_max=0.0, a_star=zero.copy())

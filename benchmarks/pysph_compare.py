@@ -107,8 +107,8 @@ def run_isph(dx, hr, threads, work):
             return {"code": "isph", "scheme": f"isph h/dx={hr}", "dx": dx, "status": "failed",
                     "message": r.stderr[-400:].replace("\n", " ")}
         res = json.loads(r.stdout.strip().splitlines()[-1])
-    from isph.io import read_frames
-    fr = list(read_frames(out))[-1]
+    from isph.io import read_last_frame
+    fr = read_last_frame(out)
     x = fr.x[fr.kind == 0]
     row = {"code": "isph", "scheme": f"isph h/dx={hr:g}", "nx": round(1.0 / dx), "h_ratio": hr,
            "dx": dx, "N": len(x), "steps": res["steps"],

@@ -20,7 +20,7 @@ from scipy.spatial import cKDTree
 
 from isph import config, forces, kernels
 from isph.capillary import pair_force_array
-from isph.io import read_config, read_frames
+from isph.io import read_config, read_last_frame
 from isph.kinds import FLUID
 from isph.setup import derive
 
@@ -36,7 +36,7 @@ def census(path, y0=None, points=3):
     w, h = cfg["geometry.width"], der.h
     if y0 is None:
         y0 = cfg["geometry.depth"] - cfg["geometry.immersion"]
-    fr = list(read_frames(path))[-1]
+    fr = read_last_frame(path)
     x, kind = fr.x, fr.kind
     liquid = np.where((kind == FLUID) & (np.abs(x[:, 0]) < 0.5 * w) & (x[:, 1] > y0))[0]
     wall = np.where(kind != FLUID)[0]
