@@ -62,35 +62,6 @@ def _from_run(path, order):
     return simulation_from_frame(cfg, der, setup, fr)
 
 
-def compare(label, sims, steps):
-    """Step the sims alternately; one row per order."""
-    for sim in sims.values():
-        for _ in range(2):  # buffers sized, serial/parallel costs learnt
-            sim.step(sim.time_step())
-    recs = {k: [] for k in sims}
-    names = list(sims)
-    for s in range(steps):
-        for k in (names if s % 2 == 0 else names[::-1]):
-            recs[k].append(bench._step_record(sims[k]))
-    rows = []
-    first = min(r["step"] for r in recs[names[0]])
-    for k in names:
-        r = recs[k]
-        sim = sims[k]
-        row = {"case": label, "order": k, "N": len(sim.state.x), "n_fluid": sim.nf,
-               "neighbours": float(sim.indptr[sim.nf] / sim.nf), "steps": steps}
-        for ph in bench.PHASES + ("step", "ceiling"):
-            row[f"{ph}_s"] = float(min(x[ph] for x in r))
-        row["step_vs_first"] = row["step_s"] / first
-        row["ppe_iterations"] = float(np.mean([x["it"] for x in r]))
-        row["particle_steps_per_s"] = row["N"] / row["step_s"]
-        rows.append(row)
-        print(f"{label:28s} {k:9s} step {row['step_s']:.4f} s ({row['step_vs_first']:.3f}x) "
-              f"ceiling {row['ceiling_s'] * 1e3:.2f} ms  it {row['ppe_iterations']:.1f}",
-              flush=True)
-    return rows
-
-
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--cases", default=",".join(f"{c}:{n}" for c, n in CASES.items()),
@@ -112,11 +83,12 @@ def main(argv=None):
             n = int(n) if n else CASES[case]
             bench._warm_compile(bench.CASES[case])
             sims = {o: _drop(case, n, o) for o in ("lattice", "shuffled", "sorted")}
-            rows += compare(f"{case} N~{n}", sims, a.steps)
+            rows += bench.compare_variants(f"{case} N~{n}", sims, a.steps, column="order")
     for path in a.run:
         meta = read_meta(path)
         sims = {o: _from_run(path, o) for o in ("id_order", "sorted")}
-        rows += compare(f"{meta['scene']} t={sims['sorted'].state.t:.4g}s", sims, a.steps)
+        rows += bench.compare_variants(f"{meta['scene']} t={sims['sorted'].state.t:.4g}s",
+                                        sims, a.steps, column="order")
     for r in rows:
         r["threads"] = a.threads
     bench.write_rows(a.out, rows)

@@ -176,7 +176,9 @@ def _step_record(sim):
     t0 = time.perf_counter()
     sim.step(sim.time_step())
     wall = time.perf_counter() - t0
-    rec = {k: sim.timings.seconds[k] - before[k] for k in PHASES}
+    # every phase the timers know (shifting too, where a run shifts), PHASES at least
+    rec = {k: sim.timings.seconds.get(k, 0.0) - before.get(k, 0.0)
+           for k in dict.fromkeys(PHASES + tuple(sim.timings.seconds))}
     rec["step"] = wall
     rec["ceiling"] = min(ceiling(sim) for _ in range(3))
     rec["it"] = sim.ppe.last_iterations
@@ -273,6 +275,43 @@ def _child(case, n, steps, threads, mode):
         sys.stderr.write(r.stderr)
         raise SystemExit(f"benchmark child failed: {' '.join(cmd)}")
     return json.loads(line[0][4:])
+
+
+def compare_variants(label, sims, steps, column="variant"):
+    """Step the simulations ``sims`` (name -> Simulation) alternately, ``steps`` timed
+    steps each after two untimed ones (buffers sized, serial/parallel costs learnt), the
+    order reversed every other round so that neither variant always runs second; one
+    row per variant: the fastest step and phases [s] (a busy machine slows all alike),
+    the ceiling, ``step_vs_first`` (over the first variant's fastest step), the mean PPE
+    iterations, particle-steps per second.  Used by benchmarks/*.py."""
+    if steps < 1:
+        raise ValueError(f"steps must be >= 1, got {steps!r}")
+    for sim in sims.values():
+        for _ in range(2):
+            sim.step(sim.time_step())
+    recs = {k: [] for k in sims}
+    names = list(sims)
+    for s in range(steps):
+        for k in (names if s % 2 == 0 else names[::-1]):
+            recs[k].append(_step_record(sims[k]))
+    rows = []
+    first = min(r["step"] for r in recs[names[0]])
+    for k in names:
+        r = recs[k]
+        sim = sims[k]
+        row = {"case": label, column: k, "N": len(sim.state.x), "n_fluid": sim.nf,
+               "neighbours": float(sim.indptr[sim.nf] / max(sim.nf, 1)), "steps": steps}
+        for ph in r[0]:  # PHASES, any other phase that took time, step, ceiling
+            if ph not in ("it", "amg", "output") and (ph in PHASES or max(x[ph] for x in r) > 0):
+                row[f"{ph}_s"] = float(min(x[ph] for x in r))
+        row["step_vs_first"] = row["step_s"] / first
+        row["ppe_iterations"] = float(np.mean([x["it"] for x in r]))
+        row["particle_steps_per_s"] = row["N"] / row["step_s"]
+        rows.append(row)
+        print(f"{label:28s} {k:12s} step {row['step_s']:.4f} s ({row['step_vs_first']:.3f}x) "
+              f"ceiling {row['ceiling_s'] * 1e3:.2f} ms  it {row['ppe_iterations']:.1f}",
+              flush=True)
+    return rows
 
 
 def write_rows(path, rows):

@@ -159,7 +159,7 @@ def smooth_wall(k, dx, h, dim):
 
 def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu, eps2,
                       s_ll, s_ls, g, out, buf, fdef, Lm, det_min, bound, ksum_full, fill_lo,
-                      fill_hi, wall_visc, wall_normal, wall_off, wall_c, wall_amp):
+                      fill_hi, wall_visc, wall_normal, wall_off, wall_c, wall_amp, fill_out):
     """out[i] = a*_i for fluid i; out[i] = force on SOLID particle i (N); else 0.
     buf: (chunks, N, 3) scratch, (chunks, N, 10) when Lm or the fill weight is asked for.
     fdef: (nf, 3) — the wetting deficit of fluid i, the pair acceleration that the wall
@@ -169,7 +169,8 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
     weight); or (1, 3), not written.  Lm: (nf, 3, 3) — the bounded renormalisation of
     fluid i (:func:`renormalisation`) from the same pass (M and the kernel sum are
     symmetric pair terms, so the half-pair loop adds them to both rows); or (1, 3, 3),
-    not written.  wall_visc: factor on the viscous term of pairs with WALL particles
+    not written.  fill_out: (nf,) — the kernel fill of fluid i (:func:`kernel_fill`,
+    ``ksum_full`` > 0) from the same pass; or (0,), not written.  wall_visc: factor on the viscous term of pairs with WALL particles
     (1 no-slip, 0 free-slip walls).  wall_normal: if True, the pair force of the WALL
     neighbours on fluid i is replaced by its component along the wall normal
     n_i = −Σ_wall ∇_iW_ib / |Σ_wall ∇_iW_ib| (``wall.adhesion: normal``); walls carry no
@@ -191,7 +192,8 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
     cv = V * (2.0 * mu / rho)
     want_def = fdef.shape[0] == nf and nf > 0
     want_m = Lm.shape[0] == nf and nf > 0
-    want_fill = want_def and ksum_full > 0.0
+    want_out = fill_out.shape[0] == nf and nf > 0
+    want_fill = (want_def or want_out) and ksum_full > 0.0
     want_sym = want_m or want_fill  # buf columns 3..8: M (00 01 02 11 12 22), 9: Σ W
     sdef = s_ls - s_ll
     for c in prange(nchunk):
@@ -362,10 +364,14 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
             if want_m:
                 _l_from_m(q00, q01, q02, q11, q12, q22, d, det_min, bound, Lm, i)
             if want_fill:
-                wgt = _fill_ramp(V * (w0 + qw) / ksum_full, fill_lo, fill_hi)
-                fdef[i, 0] *= wgt
-                fdef[i, 1] *= wgt
-                fdef[i, 2] *= wgt
+                fi = V * (w0 + qw) / ksum_full
+                if want_out:
+                    fill_out[i] = fi
+                if want_def:
+                    wgt = _fill_ramp(fi, fill_lo, fill_hi)
+                    fdef[i, 0] *= wgt
+                    fdef[i, 1] *= wgt
+                    fdef[i, 2] *= wgt
 
 
 _NONPRESSURE = dual(_nonpressure_impl)
@@ -374,7 +380,7 @@ _NONPRESSURE = dual(_nonpressure_impl)
 def _nonpressure(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu, eps2,
                  s_ll, s_ls, g, out, fdef=None, Lm=None, ksum_full=0.0, fill=DEFICIT_FILL,
                  det_min=0.05, bound=True, wall_slip=False, wall_normal=False,
-                 wall_smooth=None):
+                 wall_smooth=None, fill_out=None):
     """Non-pressure accelerations (see module docstring) into ``out`` (N, d); with
     ``fdef`` (nf, 3) also each fluid particle's wetting deficit, weighted by its kernel
     fill if ``ksum_full`` > 0 (the full lattice's kernel sum; :func:`deficit_fill_weight`);
@@ -384,16 +390,27 @@ def _nonpressure(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu, e
     wall particles (free-slip walls; default no-slip, the wall particles at rest).
     ``wall_normal``: keep only the wall-normal part of the wall pair force on each fluid
     particle (``wall.adhesion: normal``; :func:`_nonpressure_impl`).  ``wall_smooth``:
-    (offsets, c, amplitude) of :func:`smooth_wall` (``wall.adhesion: smooth``) or None."""
+    (offsets, c, amplitude) of :func:`smooth_wall` (``wall.adhesion: smooth``) or None.
+    ``fill_out`` (nf,): also each fluid particle's kernel fill (:func:`kernel_fill`, needs
+    ``ksum_full`` > 0), from the same pair loop."""
     nnz = indptr[nf]
     off, wc, wa = _LATTICE_WALL, 1.0, 1.0
     if wall_smooth is not None:
         off, wc, wa = wall_smooth
         if wall_normal:
             raise ValueError("wall_normal and wall_smooth exclude each other")
+    if fill_out is None:
+        fill_out = _NO_FILL
+    else:
+        if fill_out.shape != (nf,) or fill_out.dtype != np.float64:
+            raise ValueError(f"fill_out must be a float64 array of shape ({nf},), got "
+                             f"{fill_out.dtype} {fill_out.shape}")
+        if not ksum_full > 0.0:
+            raise ValueError(f"fill_out needs ksum_full > 0, got {ksum_full!r}")
     if fdef is None:
         fdef = _NO_DEFICIT
-        ksum_full = 0.0
+        if fill_out is _NO_FILL:
+            ksum_full = 0.0
     if Lm is None:
         Lm = _NO_RENORM
     elif Lm.shape != (nf, 3, 3):
@@ -403,16 +420,18 @@ def _nonpressure(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu, e
         raise ValueError(f"fill must be 0 < lo < hi, got {fill!r}")
     if not (det_min > 0):
         raise ValueError(f"det_min must be > 0, got {det_min!r}")
-    width = 10 if (Lm.shape[0] == nf and nf > 0) or (fdef.shape[0] == nf and ksum_full > 0) else 3
+    sym = fdef.shape[0] == nf or fill_out.shape[0] == nf
+    width = 10 if nf > 0 and (Lm.shape[0] == nf or (sym and ksum_full > 0)) else 3
     buf = np.empty((_chunks(nnz), x.shape[0], width))
     _NONPRESSURE(nnz // 2, x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, mu,
                  eps2, s_ll, s_ls, g, out, buf, fdef, Lm, float(det_min), bool(bound),
                  float(ksum_full), float(lo), float(hi), 0.0 if wall_slip else 1.0,
                  bool(wall_normal), np.ascontiguousarray(off, dtype=np.float64), float(wc),
-                 float(wa))
+                 float(wa), fill_out)
 
 
 _NO_DEFICIT = np.zeros((1, 3))  # (1, 3): "not asked for" (never written)
+_NO_FILL = np.zeros(0)  # (0,): "not asked for" (never written)
 _NO_RENORM = np.zeros((1, 3, 3))  # (1, 3, 3): "not asked for" (never written)
 _LATTICE_WALL = np.zeros(1)  # one point per wall particle: the lattice wall
 

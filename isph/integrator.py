@@ -154,6 +154,10 @@ class Simulation:
         # L = M⁻¹ per fluid particle, only where it is used (72 B a particle)
         self._Lm = (np.empty((self.nf, 3, 3)) if self.renormalise
                     else forces.identity_correction(1))
+        # kernel fill per fluid particle, from the a* pass, where the PPE's density
+        # relaxation or the shifting reads it (both at the a* pass's positions)
+        self._fill = (np.empty(self.nf) if (cfg["numerics.density_relaxation"] > 0
+                                             or self.shifting > 0) else None)
         self.bodies = setup.bodies
         self.timings = Timings()
         self.log = {k: [] for k in ("step", "t", "dt", "ppe_iterations", "ppe_residual",
@@ -224,7 +228,8 @@ class Simulation:
                             d.s_ll, d.s_ls, d.g, out, fdef=self.fdef,
                             Lm=self._Lm if self.renormalise else None,
                             ksum_full=self.ppe.ksum_full, wall_slip=self.wall_slip,
-                            wall_normal=self.wall_normal, wall_smooth=self.wall_smooth)
+                            wall_normal=self.wall_normal, wall_smooth=self.wall_smooth,
+                            fill_out=self._fill)
         return out
 
     def _pressure_acc(self, p):
@@ -271,7 +276,7 @@ class Simulation:
         st = self.state
         t0 = time.perf_counter()
         self.ppe.assemble(st.x, u_star, st.kind, self.nf, self.indptr, self.indices,
-                          self.lengths, self.gw, dt_half, fdef=self.fdef)
+                          self.lengths, self.gw, dt_half, fdef=self.fdef, fill=self._fill)
         t0 = self.timings.add("ppe_assemble", t0)
         pf = self.ppe.solve(st.p)
         self.timings.add("ppe_solve", t0)
@@ -317,7 +322,7 @@ class Simulation:
             t0 = self.timings.add("forces", t0)  # the correction, then the shift on its own
             dr, du = shifting.shift(st.x, st.v, st.kind, nf, self.indptr, self.indices,
                                     self.lengths, self.der.h, self.der.dx, self.shifting,
-                                    self.ppe.ksum_full)
+                                    self.ppe.ksum_full, phi=self._fill)
             st.x[:nf] += dr
             st.v[:nf] += du
             self.shift_max = float(np.max(np.linalg.norm(dr, axis=1), initial=0.0))

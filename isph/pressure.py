@@ -606,11 +606,14 @@ class PPE:
         self._hcoef = np.empty(0, dtype=self.matrix_dtype)
         self._hidx = np.empty(0, dtype=np.int32)
 
-    def assemble(self, x, vel, kind, nf, indptr, indices, lengths, gw, dt_half, fdef=None):
+    def assemble(self, x, vel, kind, nf, indptr, indices, lengths, gw, dt_half, fdef=None,
+                 fill=None):
         """Assemble A and b for fluid rows 0..nf−1 (Eqs. 5–7).  ``gw`` (N, 3): g − a_b per
         particle (the hydrostatic part of the wall pressure); ``fdef`` (nf, 3) or None:
         the wetting deficit each fluid particle's wall pressure also carries (module doc,
-        ``numerics.wall_pressure: deficit``)."""
+        ``numerics.wall_pressure: deficit``).  ``fill`` (nf,) or None: the kernel fill
+        (:func:`isph.forces.kernel_fill`) at these positions, where the caller has it
+        already (the a* pass computes it); else the density relaxation computes it."""
         if fdef is None:
             fdef = _NO_DEFICIT
         nnz = int(indptr[nf])
@@ -655,7 +658,11 @@ class PPE:
             # over-density source (module doc): a fraction α of each row's excess kernel
             # fill is pushed out per step; under-full rows (free surface, contact lines)
             # are left to the divergence source and the Dirichlet model
-            fill = kernel_fill(x, nf, indptr, indices, lengths, self.h, self.V, self.ksum_full)
+            if fill is None:
+                fill = kernel_fill(x, nf, indptr, indices, lengths, self.h, self.V,
+                                   self.ksum_full)
+            elif fill.shape != (nf,):
+                raise ValueError(f"fill must have shape ({nf},), got {fill.shape}")
             excess = np.maximum(fill - 1.0, 0.0)
             if self.mode == "heuristic":
                 excess[self.flagged] = 0.0

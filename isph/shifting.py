@@ -170,9 +170,11 @@ _SHIFT = dual(_shift_impl)
 
 
 def shift(x, v, kind, nf, indptr, indices, lengths, h, dx, coefficient, ksum_full,
-          surface_fill=SURFACE_FILL, cap=CAP):
+          surface_fill=SURFACE_FILL, cap=CAP, phi=None):
     """Shifts (nf, d) and velocity corrections (nf, d) of fluid rows 0..nf−1 for
-    ``coefficient`` A (D = A h², see module docstring).  The caller adds them."""
+    ``coefficient`` A (D = A h², see module docstring).  The caller adds them.  ``phi``
+    (nf,) or None: the kernel fill at ``x`` (:func:`isph.forces.kernel_fill`) where the
+    caller has it (the integrator's a* pass computes it); else computed here."""
     d = x.shape[1]
     if not (np.isfinite(coefficient) and coefficient > 0):
         raise ValueError(f"shifting coefficient must be finite and > 0, got {coefficient!r}")
@@ -185,7 +187,10 @@ def shift(x, v, kind, nf, indptr, indices, lengths, h, dx, coefficient, ksum_ful
     if nf and not np.all(kind[:nf] == FLUID):
         raise ValueError("rows 0..nf-1 must be fluid particles")
     V = float(dx) ** d
-    phi = forces.kernel_fill(x, nf, indptr, indices, lengths, h, V, ksum_full)
+    if phi is None:
+        phi = forces.kernel_fill(x, nf, indptr, indices, lengths, h, V, ksum_full)
+    elif phi.shape != (nf,) or not np.all(np.isfinite(phi)):
+        raise ValueError(f"phi must be a finite array of shape ({nf},), got {phi.shape}")
     dr = np.zeros((nf, d))
     du = np.zeros((nf, d))
     _SHIFT(int(indptr[nf]), x, v, phi, int(nf), indptr, indices, lengths, float(h),

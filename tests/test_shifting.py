@@ -259,3 +259,36 @@ def test_phase_timings_count_the_shift_once():
     spent = {k: sim.timings.seconds[k] - before[k] for k in before}
     assert spent["shifting"] > 0.0
     assert sum(spent.values()) <= wall
+
+
+def test_the_fill_is_computed_once_a_step(monkeypatch):
+    """The PPE's density relaxation and the shifting read the kernel fill that the a*
+    pass computed (session 17) instead of a pass each: no kernel_fill pass runs in a
+    step, and the run matches the one with the two passes (Simulation._fill = None) to
+    rounding — the same kernel values summed in another order."""
+    from isph import forces as forces_mod
+    from isph import pressure as pressure_mod
+    from isph.bench import simulation
+    over = {"numerics.dx": 0.1, "numerics.h_ratio": 3.0, "numerics.shifting": 0.5,
+            "numerics.density_relaxation": 0.05}
+    shared, separate = (simulation("sessile_drop", over) for _ in range(2))
+    assert shared._fill is not None and shared.nf > 100
+    separate._fill = None
+    calls = []
+    real = forces_mod.kernel_fill
+
+    def counting(*a, **k):
+        calls.append(1)
+        return real(*a, **k)
+    monkeypatch.setattr(forces_mod, "kernel_fill", counting)
+    monkeypatch.setattr(pressure_mod, "kernel_fill", counting)
+    for _ in range(4):
+        shared.step(shared.time_step())
+    assert calls == []
+    for _ in range(4):
+        separate.step(separate.time_step())
+    assert len(calls) == 8  # the PPE's and the shifting's, each step
+    dx = over["numerics.dx"]
+    assert np.abs(shared.state.x - separate.state.x).max() < 1e-9 * dx
+    assert np.ptp(shared.state.p) > 0
+    assert np.abs(shared.state.p - separate.state.p).max() < 1e-8 * np.ptp(shared.state.p)

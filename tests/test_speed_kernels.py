@@ -389,22 +389,25 @@ def test_symmetric_force_kernels_match_row_references(dim, periodic):
             forces._NONPRESSURE[variant](x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, eps2,
                                          s_ll, s_ls, g, out, buf, fdef, forces._NO_RENORM,
                                          0.05, True, 0.0, 0.85, 0.95, 1.0, False,
-                                         forces._LATTICE_WALL, 1.0, 1.0)
+                                         forces._LATTICE_WALL, 1.0, 1.0, forces._NO_FILL)
             assert np.abs(out - ref).max() < 1e-12 * np.abs(ref).max()
             assert np.abs(fdef[:, :dim] - refd).max() < 1e-12 * np.abs(refd).max()
             assert np.all(fdef[:, dim:] == 0.0)
-            # the same pass with L and the fill weight (10-column buffer): a* unchanged
-            # bitwise, L and the weighted deficit as from their own passes
+            # the same pass with L, the fill weight and the fill itself (10-column
+            # buffer): a* unchanged bitwise, L, the weighted deficit and the fill as from
+            # their own passes
             out2 = np.empty_like(x)
             Lf = np.full((nf, 3, 3), np.nan)
             fdw = np.full((nf, 3), np.nan)
+            fill = np.full(nf, np.nan)
             forces._NONPRESSURE[variant](x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, eps2,
                                          s_ll, s_ls, g, out2, np.empty((nchunk, len(x), 10)),
                                          fdw, Lf, 0.05, True, ksum, 0.85, 0.95, 1.0, False,
-                                         forces._LATTICE_WALL, 1.0, 1.0)
+                                         forces._LATTICE_WALL, 1.0, 1.0, fill)
             assert np.array_equal(out2, out)
             assert np.abs(Lf - refL).max() < 1e-12 * np.abs(refL).max()
             assert np.abs(fdw - refw).max() < 1e-12 * np.abs(refd).max()
+            assert np.abs(fill - forces.kernel_fill(x, nf, ip, ind, L, h, V, ksum)).max() < 1e-13
             forces._PRESSURE_ACC[variant](x, p, kind, nf, ip, ind, L, h, m, rho, 3.0, gw,
                                           forces._NO_DEFICIT, Lm, False, out, buf)
             assert np.abs(out - refp).max() < 1e-12 * np.abs(refp).max()
@@ -552,3 +555,52 @@ def test_deficit_fill_weight_fades_at_free_surfaces():
     assert fdef[centre, 0] == 1.0
     with pytest.raises(ValueError, match="fill"):
         forces.deficit_fill_weight(x, nf, ip, ind, L, h, V, ksum, fdef, fill=(0.9, 0.8))
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("periodic", [False, True])
+def test_a_star_pass_hands_out_the_kernel_fill(dim, periodic):
+    """fill_out: the a* pass's kernel fill (the PPE's density relaxation and the shifting
+    read it, session 17) equals forces.kernel_fill's row sums to rounding (the half-pair
+    loop adds the same kernel values in another order), with and without the
+    renormalisation in the same pass; asking for it leaves a*, L and the deficit
+    bitwise as they were."""
+    x, v, kind, nf, ip, ind, L, h, dx, _ = _scene(dim, periodic)
+    V, rho, mu = dx ** dim, 1000.0, 0.3
+    m = rho * V
+    g = np.array([0.0] * (dim - 1) + [-9.81])
+    ks = pressure.lattice_kernel_sum(dim, dx, h)
+    args = (x, v, kind, nf, ip, ind, L, h, m, V, rho, mu, (0.01 * h) ** 2, 0.7, 0.4, g)
+    ref = forces.kernel_fill(x, nf, ip, ind, L, h, V, ks)
+    assert ref.min() < 0.9 and ref.max() > 0.95  # a cut kernel (the free top) and a bulk
+    for renorm in (False, True):
+        out_a, out_b = np.empty_like(x), np.empty_like(x)
+        L_a, L_b = np.empty((nf, 3, 3)), np.empty((nf, 3, 3))
+        f_a, f_b = np.ones((nf, 3)), np.ones((nf, 3))
+        fill = np.full(nf, np.nan)
+        kw_a = {"Lm": L_a} if renorm else {}
+        kw_b = {"Lm": L_b} if renorm else {}
+        forces._nonpressure(*args, out_a, fdef=f_a, ksum_full=ks, **kw_a)
+        forces._nonpressure(*args, out_b, fdef=f_b, ksum_full=ks, fill_out=fill, **kw_b)
+        assert np.abs(fill - ref).max() < 1e-13
+        assert np.array_equal(out_a, out_b) and np.array_equal(f_a, f_b)
+        if renorm:
+            assert np.array_equal(L_a, L_b)
+        # without the deficit (fdef None): the fill alone, a* unchanged
+        out_c, out_d = np.empty_like(x), np.empty_like(x)
+        fill2 = np.full(nf, np.nan)
+        forces._nonpressure(*args, out_c, ksum_full=ks, **kw_a)
+        forces._nonpressure(*args, out_d, ksum_full=ks, fill_out=fill2, **kw_a)
+        assert np.array_equal(out_c, out_d)
+        assert np.abs(fill2 - ref).max() < 1e-13
+
+
+def test_a_star_fill_out_rejects_bad_input():
+    x, v, kind, nf, ip, ind, L, h, dx, _ = _scene(2, False)
+    V = dx ** 2
+    args = (x, v, kind, nf, ip, ind, L, h, 1000.0 * V, V, 1000.0, 0.3, (0.01 * h) ** 2,
+            0.7, 0.4, np.array([0.0, -9.81]), np.empty_like(x))
+    with pytest.raises(ValueError, match="fill_out must be"):
+        forces._nonpressure(*args, ksum_full=1.0, fill_out=np.empty(nf + 1))
+    with pytest.raises(ValueError, match="ksum_full"):
+        forces._nonpressure(*args, fill_out=np.empty(nf))
