@@ -17,7 +17,9 @@ runs the same cycle in one compiled call (1.4 ms there):
 
 which is pyamg's V-cycle with its default smoothers (``block_gauss_seidel``, sweep
 ``symmetric``, one iteration, 1×1 blocks) and its ``pinv`` coarse solver, operation for
-operation: tests/test_amg.py checks it against ``ml.aspreconditioner()`` to rounding.
+operation (but that each level's A is stored as its diagonal and its off-diagonal part,
+so a sweep tests no entry for j = i, and the residual adds the diagonal term first):
+tests/test_amg.py checks it against ``ml.aspreconditioner()`` to rounding.
 A symmetric smoother before and after makes the cycle a symmetric positive-definite
 operator, as CG needs.  The sweeps are sequential (Gauss–Seidel), so the cycle runs on
 one thread; it is cheap beside the parallel mat-vec with the full matrix.
@@ -29,8 +31,22 @@ from ._numba import njit
 
 def _csr_parts(M):
     M = M.tocsr()
-    return (np.asarray(M.indptr, np.int64), np.asarray(M.indices, np.int64),
+    return (np.asarray(M.indptr, np.int64), np.asarray(M.indices, np.int32),
             np.asarray(M.data, np.float64))
+
+
+def _split_diagonal(M):
+    """(diagonal (n,), M without its diagonal entries): the diagonal as pyamg's
+    Gauss–Seidel sums it (every stored entry with j = i), the other entries in their
+    storage order, so that a sweep needs no test per entry."""
+    p, ind, val = _csr_parts(M)
+    n = len(p) - 1
+    rows = np.repeat(np.arange(n), np.diff(p))
+    on = ind == rows
+    diag = np.zeros(n)
+    np.add.at(diag, rows[on], val[on])
+    ptr = np.concatenate([[0], np.cumsum(np.bincount(rows[~on], minlength=n))])
+    return diag, (ptr.astype(np.int64), ind[~on], val[~on])
 
 
 class VCycle:
@@ -49,10 +65,9 @@ class VCycle:
         # per level l: vector offset; A_l, and for l < L−1 also P_l and R_l, concatenated
         self.voff = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
 
-        def pack(mats):
+        def pack(parts):
             ptr_off, nz_off, ptrs, inds, vals = [0], [0], [], [], []
-            for M in mats:
-                p, i, v = _csr_parts(M)
+            for p, i, v in parts:
                 ptrs.append(p)
                 inds.append(i)
                 vals.append(v)
@@ -61,9 +76,13 @@ class VCycle:
             return (np.array(ptr_off, np.int64), np.array(nz_off, np.int64),
                     np.concatenate(ptrs), np.concatenate(inds), np.concatenate(vals))
 
-        self.A = pack([lv.A for lv in levels])
-        self.P = pack([lv.P for lv in levels[:-1]])
-        self.R = pack([lv.R for lv in levels[:-1]])
+        # A_l as its diagonal and its off-diagonal part (branch-free sweeps: 0.72–0.80×
+        # the cycle's time on a paper-Δx rise hierarchy, session 17); int32 columns
+        split = [_split_diagonal(lv.A) for lv in levels]
+        self.diag = np.concatenate([d for d, _ in split])
+        self.A = pack([o for _, o in split])
+        self.P = pack([_csr_parts(lv.P) for lv in levels[:-1]])
+        self.R = pack([_csr_parts(lv.R) for lv in levels[:-1]])
         self.cinv = np.ascontiguousarray(np.linalg.pinv(levels[-1].A.toarray()), np.float64)
         self.nlev = nlev
         total = int(self.voff[-1])
@@ -78,25 +97,22 @@ class VCycle:
             raise ValueError(f"V-cycle of a {self.n}-row hierarchy applied to shape {r.shape}")
         if out is None:
             out = np.empty(self.n)
-        _vcycle(self.nlev, self.voff, *self.A, *self.P, *self.R, self.cinv,
+        _vcycle(self.nlev, self.voff, *self.A, self.diag, *self.P, *self.R, self.cinv,
                 self._x, self._b, self._res, r, out)
         return out
 
 
 @njit
-def _gs_sweep(indptr, indices, data, po, zo, vo, x, b, n, forward):
+def _gs_sweep(indptr, indices, data, po, zo, vo, diag, x, b, n, forward):
     """One Gauss–Seidel sweep over the rows of a level (pyamg's amg_core.gauss_seidel:
-    x_i = (b_i − Σ_{j≠i} a_ij x_j) / a_ii, rows with a zero diagonal left alone)."""
+    x_i = (b_i − Σ_{j≠i} a_ij x_j) / a_ii, rows with a zero diagonal left alone); the
+    level's off-diagonal part in CSR, its diagonal in diag[vo:]."""
     for k in range(n):
         i = k if forward else n - 1 - k
         s = 0.0
-        d = 0.0
         for jj in range(indptr[po + i], indptr[po + i + 1]):
-            j = indices[zo + jj]
-            if j == i:
-                d += data[zo + jj]
-            else:
-                s += data[zo + jj] * x[vo + j]
+            s += data[zo + jj] * x[vo + indices[zo + jj]]
+        d = diag[vo + i]
         if d != 0.0:
             x[vo + i] = (b[vo + i] - s) / d
 
@@ -113,7 +129,7 @@ def _row_dot(indptr, indices, data, po, zo, i, x, xo):
 
 @njit
 def _vcycle(nlev, voff,
-            a_po, a_zo, a_ptr, a_ind, a_val,
+            a_po, a_zo, a_ptr, a_ind, a_val, a_diag,
             p_po, p_zo, p_ptr, p_ind, p_val,
             r_po, r_zo, r_ptr, r_ind, r_val,
             cinv, x, b, res, rin, out):
@@ -127,10 +143,11 @@ def _vcycle(nlev, voff,
         po, zo = a_po[lv], a_zo[lv]
         for i in range(n):
             x[vo + i] = 0.0
-        _gs_sweep(a_ptr, a_ind, a_val, po, zo, vo, x, b, n, True)
-        _gs_sweep(a_ptr, a_ind, a_val, po, zo, vo, x, b, n, False)
+        _gs_sweep(a_ptr, a_ind, a_val, po, zo, vo, a_diag, x, b, n, True)
+        _gs_sweep(a_ptr, a_ind, a_val, po, zo, vo, a_diag, x, b, n, False)
         for i in range(n):
-            res[vo + i] = b[vo + i] - _row_dot(a_ptr, a_ind, a_val, po, zo, i, x, vo)
+            res[vo + i] = b[vo + i] - (a_diag[vo + i] * x[vo + i]
+                                       + _row_dot(a_ptr, a_ind, a_val, po, zo, i, x, vo))
         vc = voff[lv + 1]
         nc = voff[lv + 2] - vc
         po, zo = r_po[lv], r_zo[lv]
@@ -153,7 +170,7 @@ def _vcycle(nlev, voff,
         for i in range(n):
             x[vo + i] += _row_dot(p_ptr, p_ind, p_val, po, zo, i, x, vc)
         po, zo = a_po[lv], a_zo[lv]
-        _gs_sweep(a_ptr, a_ind, a_val, po, zo, vo, x, b, n, True)
-        _gs_sweep(a_ptr, a_ind, a_val, po, zo, vo, x, b, n, False)
+        _gs_sweep(a_ptr, a_ind, a_val, po, zo, vo, a_diag, x, b, n, True)
+        _gs_sweep(a_ptr, a_ind, a_val, po, zo, vo, a_diag, x, b, n, False)
     for i in range(n0):
         out[i] = x[i]
