@@ -247,7 +247,7 @@ def one(case_name, n_target, steps, threads, mode="plain"):
     row["mem_reset"] = hwm_ok
     row["peak_rss_mb"] = peak / 2 ** 20
     row["bytes_per_particle"] = (peak - base) / n
-    row["list_bytes_per_particle"] = (sim.nsearch._indices.nbytes + sim.ppe._hcoef.nbytes
+    row["list_bytes_per_particle"] = (sim.nsearch.nbytes() + sim.ppe._hcoef.nbytes
                                       + sim.ppe._hidx.nbytes) / n
     return row
 
@@ -277,15 +277,20 @@ def _child(case, n, steps, threads, mode):
     return json.loads(line[0][4:])
 
 
-def compare_variants(label, sims, steps, column="variant"):
+def compare_variants(label, sims, steps, column="variant", stat="min"):
     """Step the simulations ``sims`` (name -> Simulation) alternately, ``steps`` timed
     steps each after two untimed ones (buffers sized, serial/parallel costs learnt), the
     order reversed every other round so that neither variant always runs second; one
-    row per variant: the fastest step and phases [s] (a busy machine slows all alike),
-    the ceiling, ``step_vs_first`` (over the first variant's fastest step), the mean PPE
-    iterations, particle-steps per second.  Used by benchmarks/*.py."""
+    row per variant: the fastest (``stat`` "min": a busy machine slows all alike) or the
+    mean (``stat`` "mean": for variants whose steps differ by design, e.g. a neighbour
+    search every few steps) step and phases [s], the ceiling, ``step_vs_first`` (over
+    the first variant's step), the mean PPE iterations, particle-steps per second.  Used
+    by benchmarks/*.py."""
     if steps < 1:
         raise ValueError(f"steps must be >= 1, got {steps!r}")
+    if stat not in ("min", "mean"):
+        raise ValueError(f"stat must be 'min' or 'mean', got {stat!r}")
+    agg = min if stat == "min" else (lambda v: float(np.mean(list(v))))
     for sim in sims.values():
         for _ in range(2):
             sim.step(sim.time_step())
@@ -295,15 +300,16 @@ def compare_variants(label, sims, steps, column="variant"):
         for k in (names if s % 2 == 0 else names[::-1]):
             recs[k].append(_step_record(sims[k]))
     rows = []
-    first = min(r["step"] for r in recs[names[0]])
+    first = agg(r["step"] for r in recs[names[0]])
     for k in names:
         r = recs[k]
         sim = sims[k]
         row = {"case": label, column: k, "N": len(sim.state.x), "n_fluid": sim.nf,
-               "neighbours": float(sim.indptr[sim.nf] / max(sim.nf, 1)), "steps": steps}
+               "neighbours": float(sim.indptr[sim.nf] / max(sim.nf, 1)), "steps": steps,
+               "stat": stat}
         for ph in r[0]:  # PHASES, any other phase that took time, step, ceiling
             if ph not in ("it", "amg", "output") and (ph in PHASES or max(x[ph] for x in r) > 0):
-                row[f"{ph}_s"] = float(min(x[ph] for x in r))
+                row[f"{ph}_s"] = float(agg(x[ph] for x in r))
         row["step_vs_first"] = row["step_s"] / first
         row["ppe_iterations"] = float(np.mean([x["it"] for x in r]))
         row["particle_steps_per_s"] = row["N"] / row["step_s"]

@@ -120,6 +120,14 @@ CORE: dict[str, Param] = {
                                "(Lind et al. 2012) after each step, δr = −A h² ∇C, tangential "
                                "only at free surfaces, velocity carried by a Taylor step; 0 = "
                                "off, the paper's method (isph/shifting.py)", lo=0.0, hi=2.0),
+    "numerics.neighbour_skin": Param(0.0, "float", "h", "Verlet skin of the neighbour "
+                                     "list: search to 2h + skin only when a particle has "
+                                     "moved skin/2 since the last search, and filter that "
+                                     "list to 2h every step (the same pairs: results change "
+                                     "only by round-off); 0 = search every step.  Pays where "
+                                     "particles move little per step (drops: ~0.01 h); costs "
+                                     "a second list in memory (isph/neighbors.py)",
+                                     lo=0.0, hi=1.0),
     "numerics.reorder": Param(True, "bool", "-", "sort the fluid particles in memory along a "
                               "Morton curve of cells of edge h after every output frame "
                               "(cache locality; frames are written in id order, results "

@@ -131,7 +131,10 @@ class Simulation:
         self.need_row = setup.kind == FLUID
         self.cut = 2.0 * der.h
         # keeps its buffers; rows split at nf so the PPE reuses the list's columns
-        self.nsearch = neighbors.NeighborSearch(self.box, self.cut, nsplit=self.nf)
+        skin = cfg["numerics.neighbour_skin"] * der.h
+        self.nsearch = (neighbors.SkinNeighborSearch(self.box, self.cut, skin, nsplit=self.nf)
+                        if skin > 0 else
+                        neighbors.NeighborSearch(self.box, self.cut, nsplit=self.nf))
         self.ppe = PPE(self.dim, der.dx, der.h, der.rho, der.eps,
                        mode=cfg["numerics.free_surface"], p_o=cfg["numerics.p_ambient"],
                        tol=cfg["numerics.ppe_tol"], maxiter=cfg["numerics.ppe_maxiter"],
@@ -208,6 +211,7 @@ class Simulation:
         for arr in arrays:
             arr[:nf] = arr[:nf][perm]
         self.ppe.reset_preconditioner()
+        self.nsearch.invalidate()
         return True
 
     def _neighbours(self):
@@ -425,10 +429,12 @@ class Simulation:
                     # a run resumed from this frame starts with a fresh AMG hierarchy:
                     # so does this one (bitwise resumes)
                     self.ppe.reset_preconditioner()
-                    # a resumed run sorts this frame's state alike
+                    # a resumed run sorts this frame's state alike, and searches its
+                    # neighbours there (a skin list: searched again at the frame)
                     moved = self.reorder and self._reorder()
                     self.timings.add("output", t0)
-                    if moved:
+                    if moved or isinstance(self.nsearch, neighbors.SkinNeighborSearch):
+                        self.nsearch.invalidate()
                         self._neighbours()  # (timed as neighbours, not output)
                 prog.update(st, self.ppe.last_iterations)
                 if stop:

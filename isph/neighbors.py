@@ -1,7 +1,9 @@
 """Cell-linked neighbour search producing a CSR neighbour list.
 
 The list is rebuilt every step (it doubles as the sparsity pattern of the pressure
-matrix).  Algorithm:
+matrix); :class:`SkinNeighborSearch` (``numerics.neighbour_skin``) instead searches to
+a cut-off plus a skin only when a particle has moved half the skin, and filters that
+list every step.  Algorithm:
 
 1. Cells of edge ≥ cutoff/m (``m = SUBDIV``, default 2, i.e. edge ≈ h) on the
    particles' bounding box (non-periodic axes) or the period (periodic axes); a
@@ -471,6 +473,14 @@ class NeighborSearch:
         self._counts = np.zeros(0, dtype=np.int64)
         self.last_nnz = None
 
+    def nbytes(self):
+        """Bytes held by the list's buffers."""
+        return (self._indices.nbytes + self._indptr.nbytes + self._counts.nbytes
+                + (self.split.nbytes if hasattr(self, "split") else 0))
+
+    def invalidate(self):
+        """Nothing is kept between builds (the interface of :class:`SkinNeighborSearch`)."""
+
     def build(self, x, need_row):
         box = self.box
         x = np.ascontiguousarray(x, dtype=np.float64)
@@ -510,6 +520,145 @@ class NeighborSearch:
                   cut2, nchunk, counts, indptr, self._indices, True, nsplit, self.split)
         self.last_nnz = int(nnz)
         return indptr, self._indices[:nnz]
+
+
+# --------------------------------------------------------------------------- skin
+@njit
+def _max_displacement(x, xref, lengths):
+    """Largest |x_i − xref_i| over all particles (minimum image on periodic axes)."""
+    n, d = x.shape
+    best = 0.0
+    for i in range(n):
+        r2 = 0.0
+        for k in range(d):
+            t = min_image(x[i, k] - xref[i, k], lengths[k])
+            r2 += t * t
+        if r2 > best:
+            best = r2
+    return math.sqrt(best)
+
+
+def _filter_impl(x, sptr, sind, lengths, cut2, bounds, cnt, out):
+    """Keep the entries of the skin list (sptr, sind) closer than √cut2, in the list's
+    order.  Rows come in chunks bounds[c]:bounds[c+1]; chunk c stores its kept entries
+    contiguously from out[sptr[bounds[c]]] (a branch-free store; it never passes the
+    chunk's own end in the skin list, so chunks write disjoint slices), and each row's
+    count goes to cnt[i].  :func:`_close_gaps` then moves the chunks together."""
+    d = x.shape[1]
+    L0, L1, L2 = lengths[0], lengths[1], lengths[2]
+    for ch in prange(bounds.shape[0] - 1):
+        c = sptr[bounds[ch]]
+        for i in range(bounds[ch], bounds[ch + 1]):
+            c0 = c
+            xi0 = x[i, 0]
+            xi1 = x[i, 1]
+            xi2 = x[i, 2] if d == 3 else 0.0
+            for k in range(sptr[i], sptr[i + 1]):
+                j = sind[k]
+                t0 = min_image(xi0 - x[j, 0], L0)
+                t1 = min_image(xi1 - x[j, 1], L1)
+                t2 = min_image(xi2 - x[j, 2], L2) if d == 3 else 0.0
+                out[c] = j
+                c += t0 * t0 + t1 * t1 + t2 * t2 < cut2
+            cnt[i] = c - c0
+
+
+_FILTER = dual(_filter_impl)
+
+
+@njit
+def _close_gaps(sptr, bounds, indptr, out):
+    """Move chunk c's entries from out[sptr[bounds[c]]:] to out[indptr[bounds[c]]:], in
+    chunk order: a destination never lies right of its source, nor past the next chunk's
+    source, so nothing is overwritten before it is moved."""
+    for ch in range(bounds.shape[0] - 1):
+        src = sptr[bounds[ch]]
+        dst = indptr[bounds[ch]]
+        if src != dst:
+            for k in range(indptr[bounds[ch + 1]] - dst):
+                out[dst + k] = out[src + k]
+
+
+class SkinNeighborSearch:
+    """A Verlet list: the neighbours within ``cutoff + skin`` are searched only when some
+    particle has moved more than skin/2 since the last search (then no pair can have
+    crossed into the cut-off unseen); every ``build`` filters that list down to the pairs
+    closer than ``cutoff`` (the exact list :class:`NeighborSearch` would give, the same
+    pairs in each row's order of the last search, so each row keeps its partition: the
+    PPE reuses its columns).  ``build(x, need_row)`` returns (indptr, indices) as
+    :class:`NeighborSearch` does.  ``invalidate()`` forces a search at the next build
+    (after a reordering of the rows, or at an output frame, so that a run resumed there
+    searches at the same positions).  ``searches``: the searches so far.
+
+    Costs (3D drop, h/Δx 3, N = 49,976, 1 thread, session 17): a search with skin 0.2h
+    1.3× the exact one, the filter 0.25–0.3 of an exact search."""
+
+    def __init__(self, box, cutoff, skin, subdiv=SUBDIV, parallel=None, nsplit=None):
+        if not (np.isfinite(skin) and skin > 0):
+            raise ValueError(f"skin must be finite and > 0, got {skin!r}")
+        self.search = NeighborSearch(box, float(cutoff) + float(skin), subdiv=subdiv,
+                                     parallel=parallel, nsplit=nsplit)
+        self.box, self.cutoff, self.skin = box, float(cutoff), float(skin)
+        self.lengths = box.lengths
+        self._xref = None
+        self._need = None
+        self._sptr = self._sind = None
+        self._indptr = np.zeros(1, dtype=np.int64)
+        self._indices = np.zeros(0, dtype=np.int32)
+        self._cnt = np.zeros(0, dtype=np.int64)
+        self.searches = 0
+        self.last_searched = False
+
+    @property
+    def parallel(self):
+        return self.search.parallel
+
+    @parallel.setter
+    def parallel(self, value):
+        self.search.parallel = value
+
+    def nbytes(self):
+        """Bytes held by the lists (the skin list and the exact one)."""
+        return (self.search.nbytes() + self._indices.nbytes + self._indptr.nbytes
+                + self._cnt.nbytes)
+
+    def invalidate(self):
+        self._xref = None
+
+    def build(self, x, need_row):
+        x = np.ascontiguousarray(x, dtype=np.float64)
+        need = np.ascontiguousarray(need_row, dtype=np.bool_)
+        n = len(x)
+        # (a NaN displacement counts as stale: the search then sees the NaN)
+        stale = (self._xref is None or self._xref.shape != x.shape
+                 or not np.array_equal(need, self._need)
+                 or not _max_displacement(x, self._xref, self.lengths) <= 0.5 * self.skin)
+        self.last_searched = bool(stale)
+        if stale:
+            self._sptr, self._sind = self.search.build(x, need)
+            self._xref = x.copy()
+            self._need = need.copy()
+            self.searches += 1
+        if n == 0:
+            return np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int32)
+        sptr, sind = self._sptr, self._sind
+        snnz = int(sptr[n])
+        if self._indices.shape[0] < snnz:  # filtered in place, chunk by chunk
+            self._indices = None
+            self._indices = np.empty(int(snnz * _SLACK) + 16, dtype=np.int32)
+        if self._cnt.shape[0] != n:
+            self._cnt = np.zeros(n, dtype=np.int64)
+            self._indptr = np.zeros(n + 1, dtype=np.int64)
+        if stale:  # row chunks of about equal entry counts (fluid rows come first)
+            nchunk = _CHUNKS_PER_THREAD * _threads()
+            self._bounds = np.searchsorted(
+                sptr, np.linspace(0, snnz, nchunk + 1), side="left").astype(np.int64)
+            self._bounds[0], self._bounds[-1] = 0, n
+        _FILTER(snnz, x, sptr, sind, self.lengths, self.cutoff * self.cutoff, self._bounds,
+                self._cnt, self._indices)
+        nnz = _prefix(self._cnt, self._indptr)
+        _close_gaps(sptr, self._bounds, self._indptr, self._indices)
+        return self._indptr, self._indices[:nnz]
 
 
 @njit
