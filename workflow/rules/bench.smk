@@ -14,6 +14,7 @@
 #   results/bench/baseline.csv          old vs new engine, interleaved in one process
 #   results/bench/amg_vcycle.csv        AMG preconditioner: compiled cycle, kept hierarchy
 #   results/bench/reorder.csv           particle order in memory: lattice, shuffled, sorted
+#   results/bench/neighbour_skin.csv    Verlet skin of the neighbour list on the drops
 #   results/bench/pysph.csv, pysph.png  semi-axis error vs wall time, particle-steps/s
 #   (bench_quick: the same under results/bench/quick/)
 #
@@ -52,6 +53,7 @@ rule bench:
         "results/bench/baseline.csv",
         "results/bench/amg_vcycle.csv",
         "results/bench/reorder.csv",
+        "results/bench/neighbour_skin.csv",
 
 
 rule bench_quick:
@@ -164,6 +166,28 @@ rule bench_reorder:
     shell:
         "{params.py} {params.repo}/benchmarks/reorder.py --threads {threads} "
         "--out {output} > {log} 2>&1"
+
+
+rule bench_skin:
+    """Verlet skin of the neighbour list (numerics.neighbour_skin 0, 0.1, 0.2, 0.3 h) on
+    the 3D and 2D drops, stepped alternately in one process, mean of 16 steps
+    (benchmarks/neighbour_skin.py; ~16 min on 1 core)."""
+    output:
+        "results/bench/neighbour_skin.csv",
+    log:
+        "results/logs/bench/neighbour_skin.log",
+    params:
+        py=BENCH_PY,
+        repo=BENCH_REPO,
+    threads: BENCH["compare_threads"]
+    resources:
+        mem_mb=4000,
+        runtime=40,
+    conda:
+        "../envs/isph.yaml"
+    shell:
+        "{params.py} {params.repo}/benchmarks/neighbour_skin.py --threads {threads} "
+        "--steps 16 --out {output} > {log} 2>&1"
 
 
 rule bench_pysph:
