@@ -19,15 +19,11 @@ against skin 0 over Δx (round-off: the same pairs, summed in another order).
 ``--run``: also the last frame of each run file given.
 """
 import argparse
-import sys
 
-import numpy as np
-
-from isph import bench, config
+from isph import bench
 from isph._numba import set_threads
-from isph.io import read_config, read_last_frame, read_meta
+from isph.io import read_meta
 from isph.neighbors import SkinNeighborSearch
-from isph.run import build, simulation_from_frame
 
 CASES = {"drop3d": 50_000, "drop2d": 100_000}
 
@@ -40,20 +36,12 @@ def _drop(case, n, skin):
 
 
 def _from_run(path, skin):
-    cfg = config.resolve(read_config(path), {"output.progress": False,
-                                             "numerics.neighbour_skin": skin})
-    der, setup = build(cfg)
-    fr = read_last_frame(path)
-    if fr is None:
-        raise SystemExit(f"{path}: no frame to step from")
-    return simulation_from_frame(cfg, der, setup, fr)
+    return bench.simulation_from_run(path, {"numerics.neighbour_skin": skin})
 
 
 def _compare(label, sims, steps):
     searched0 = {k: getattr(s.nsearch, "searches", 0) for k, s in sims.items()}
     rows = bench.compare_variants(label, sims, steps, column="skin_h", stat="mean")
-    ref = sims["0"]
-    order_ref = np.argsort(ref.state.id)
     for row in rows:
         sim = sims[row["skin_h"]]
         ns = sim.nsearch
@@ -61,9 +49,7 @@ def _compare(label, sims, steps):
         row["searches_per_step"] = ((ns.searches - searched0[row["skin_h"]]) / (steps + 2)
                                     if isinstance(ns, SkinNeighborSearch) else 1.0)
         row["list_bytes_per_particle"] = ns.nbytes() / len(sim.state.x)
-        o = np.argsort(sim.state.id)
-        row["dx_diff_over_dx"] = float(np.max(np.abs(sim.state.x[o] - ref.state.x[order_ref]))
-                                       / sim.der.dx)
+        row["dx_diff_over_dx"] = bench.state_difference(sims["0"], sim)[0]
         print(f"  skin {row['skin_h']} h: {row['searches_per_step']:.3f} searches a step, "
               f"neighbours {row['neighbours_s']:.4f} s, lists "
               f"{row['list_bytes_per_particle']:.0f} B/particle, |dx| vs skin 0 "
@@ -87,25 +73,21 @@ def main(argv=None):
         skins = ["0"] + [str(float(s)) for s in a.skins.split(",") if s.strip()]
     except ValueError:
         p.error(f"--skins must be numbers, got {a.skins!r}")
+    try:
+        cases = bench.parse_cases(a.cases, CASES)
+    except ValueError as e:
+        p.error(f"--cases: {e}")
     set_threads(a.threads)
     rows = []
-    if a.cases != "none":
-        for item in a.cases.split(","):
-            case, _, n = item.partition(":")
-            if case not in bench.CASES:
-                p.error(f"unknown case {case!r} (known: {', '.join(bench.CASES)})")
-            n = int(n) if n else CASES[case]
-            bench._warm_compile(bench.CASES[case])
-            sims = {s: _drop(case, n, float(s)) for s in skins}
-            rows += _compare(f"{case} N~{n}", sims, a.steps)
+    for case, n in cases:
+        bench._warm_compile(bench.CASES[case])
+        sims = {s: _drop(case, n, float(s)) for s in skins}
+        rows += _compare(f"{case} N~{n}", sims, a.steps)
     for path in a.run:
         meta = read_meta(path)
         sims = {s: _from_run(path, float(s)) for s in skins}
         rows += _compare(f"{meta['scene']} t={sims['0'].state.t:.4g}s", sims, a.steps)
-    for r in rows:
-        r["threads"] = a.threads
-    bench.write_rows(a.out, rows)
-    print(f"wrote {a.out}", file=sys.stderr)
+    bench.write_benchmark(a.out, rows, a.threads)
 
 
 if __name__ == "__main__":

@@ -19,16 +19,15 @@ bare pair loop over the same list, :func:`isph.bench.ceiling`), ``step_vs_first`
 order's step over the first order's of the same case), ``particle_steps_per_s``.
 """
 import argparse
-import sys
 
 import numpy as np
 
 from isph import bench, config, ordering
 from isph._numba import set_threads
 from isph.integrator import Simulation
-from isph.io import read_config, read_last_frame, read_meta
+from isph.io import read_meta
 from isph.kinds import FLUID
-from isph.run import build, simulation_from_frame
+from isph.run import build
 
 CASES = {"drop3d": 50_000, "drop2d": 100_000}
 
@@ -53,13 +52,7 @@ def _drop(case, n, order):
 
 def _from_run(path, order):
     """A Simulation at the last frame of ``path`` (unsorted, or sorted as on resume)."""
-    cfg = config.resolve(read_config(path), {"output.progress": False,
-                                             "numerics.reorder": order == "sorted"})
-    der, setup = build(cfg)
-    fr = read_last_frame(path)
-    if fr is None:
-        raise SystemExit(f"{path}: no frame to step from")
-    return simulation_from_frame(cfg, der, setup, fr)
+    return bench.simulation_from_run(path, {"numerics.reorder": order == "sorted"})
 
 
 def main(argv=None):
@@ -73,26 +66,22 @@ def main(argv=None):
     a = p.parse_args(argv)
     if a.steps < 1:
         p.error("--steps must be ≥ 1")
+    try:
+        cases = bench.parse_cases(a.cases, CASES)
+    except ValueError as e:
+        p.error(f"--cases: {e}")
     set_threads(a.threads)
     rows = []
-    if a.cases != "none":
-        for item in a.cases.split(","):
-            case, _, n = item.partition(":")
-            if case not in bench.CASES:
-                p.error(f"unknown case {case!r} (known: {', '.join(bench.CASES)})")
-            n = int(n) if n else CASES[case]
-            bench._warm_compile(bench.CASES[case])
-            sims = {o: _drop(case, n, o) for o in ("lattice", "shuffled", "sorted")}
-            rows += bench.compare_variants(f"{case} N~{n}", sims, a.steps, column="order")
+    for case, n in cases:
+        bench._warm_compile(bench.CASES[case])
+        sims = {o: _drop(case, n, o) for o in ("lattice", "shuffled", "sorted")}
+        rows += bench.compare_variants(f"{case} N~{n}", sims, a.steps, column="order")
     for path in a.run:
         meta = read_meta(path)
         sims = {o: _from_run(path, o) for o in ("id_order", "sorted")}
         rows += bench.compare_variants(f"{meta['scene']} t={sims['sorted'].state.t:.4g}s",
                                         sims, a.steps, column="order")
-    for r in rows:
-        r["threads"] = a.threads
-    bench.write_rows(a.out, rows)
-    print(f"wrote {a.out}", file=sys.stderr)
+    bench.write_benchmark(a.out, rows, a.threads)
 
 
 if __name__ == "__main__":

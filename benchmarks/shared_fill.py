@@ -21,23 +21,15 @@ range (``dp_over_range``): round-off, since the two sum the same kernel values i
 different order.
 """
 import argparse
-import sys
 
-import numpy as np
-
-from isph import bench, config
+from isph import bench
 from isph._numba import set_threads
-from isph.io import read_config, read_last_frame, read_meta
-from isph.run import build, simulation_from_frame
+from isph.io import read_meta
+
 
 
 def _from_run(path, shared):
-    cfg = config.resolve(read_config(path), {"output.progress": False})
-    der, setup = build(cfg)
-    fr = read_last_frame(path)
-    if fr is None:
-        raise SystemExit(f"{path}: no frame to step from")
-    sim = simulation_from_frame(cfg, der, setup, fr)
+    sim = bench.simulation_from_run(path)
     if sim._fill is None:
         raise SystemExit(f"{path}: the run neither relaxes the density nor shifts; "
                          "nothing reads the fill")
@@ -62,20 +54,13 @@ def main(argv=None):
         sims = {"separate": _from_run(path, False), "shared": _from_run(path, True)}
         label = f"{meta['scene']} t={sims['shared'].state.t:.4g}s"
         out = bench.compare_variants(label, sims, a.steps, column="fill")
-        sa, sb = sims["separate"].state, sims["shared"].state
-        order_a, order_b = np.argsort(sa.id), np.argsort(sb.id)
-        dxd = np.max(np.abs(sa.x[order_a] - sb.x[order_b])) / sims["shared"].der.dx
-        pr = np.ptp(sa.p)
-        dp = np.max(np.abs(sa.p[order_a] - sb.p[order_b])) / (pr if pr > 0 else 1.0)
-        out[1]["dx_diff_over_dx"] = float(dxd)
-        out[1]["dp_over_range"] = float(dp)
+        dxd, dp = bench.state_difference(sims["separate"], sims["shared"])
+        out[1]["dx_diff_over_dx"] = dxd
+        out[1]["dp_over_range"] = dp
         print(f"  after {a.steps + 2} steps each: |dx|/dx {dxd:.1e}, |dp|/range {dp:.1e}",
               flush=True)
         rows += out
-    for r in rows:
-        r["threads"] = a.threads
-    bench.write_rows(a.out, rows)
-    print(f"wrote {a.out}", file=sys.stderr)
+    bench.write_benchmark(a.out, rows, a.threads)
 
 
 if __name__ == "__main__":

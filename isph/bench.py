@@ -277,6 +277,50 @@ def _child(case, n, steps, threads, mode):
     return json.loads(line[0][4:])
 
 
+def simulation_from_run(path, over=None):
+    """A Simulation at the last frame of the run file ``path``, its config with the
+    overrides ``over`` (flat dotted keys), progress bar off; for benchmarks."""
+    from . import config
+    from .io import read_config, read_last_frame
+    from .run import build, simulation_from_frame
+    cfg = config.resolve(read_config(path), dict(over or {}, **{"output.progress": False}))
+    der, setup = build(cfg)
+    fr = read_last_frame(path)
+    if fr is None:
+        raise ValueError(f"{path}: no frame to step from")
+    return simulation_from_frame(cfg, der, setup, fr)
+
+
+def parse_cases(text, default_n):
+    """``case:N,...`` (CASES names; N defaults to ``default_n[case]``) or 'none' -> a
+    list of (case, N); ValueError naming an unknown case or a bad N."""
+    if text == "none":
+        return []
+    out = []
+    for item in text.split(","):
+        case, _, n = item.strip().partition(":")
+        if case not in CASES:
+            raise ValueError(f"unknown case {case!r} (known: {', '.join(CASES)})")
+        try:
+            n = int(n) if n else int(default_n[case])
+        except (ValueError, KeyError):
+            raise ValueError(f"case {case!r}: N must be an integer, got {n!r}") from None
+        if n < 1:
+            raise ValueError(f"case {case!r}: N must be >= 1, got {n}")
+        out.append((case, n))
+    return out
+
+
+def state_difference(a, b):
+    """(largest position difference / Δx, largest pressure difference / pressure range)
+    between two Simulations of the same particles, matched by id (round-off checks)."""
+    oa, ob = np.argsort(a.state.id), np.argsort(b.state.id)
+    dxd = np.max(np.abs(a.state.x[oa] - b.state.x[ob])) / a.der.dx
+    pr = np.ptp(a.state.p)
+    dp = np.max(np.abs(a.state.p[oa] - b.state.p[ob])) / (pr if pr > 0 else 1.0)
+    return float(dxd), float(dp)
+
+
 def compare_variants(label, sims, steps, column="variant", stat="min"):
     """Step the simulations ``sims`` (name -> Simulation) alternately, ``steps`` timed
     steps each after two untimed ones (buffers sized, serial/parallel costs learnt), the
@@ -318,6 +362,15 @@ def compare_variants(label, sims, steps, column="variant", stat="min"):
               f"ceiling {row['ceiling_s'] * 1e3:.2f} ms  it {row['ppe_iterations']:.1f}",
               flush=True)
     return rows
+
+
+def write_benchmark(path, rows, threads):
+    """A benchmark script's rows, each with its thread count, to ``path`` (CSV), and a
+    line naming the file on stderr."""
+    for r in rows:
+        r["threads"] = threads
+    write_rows(path, rows)
+    print(f"wrote {path}", file=sys.stderr)
 
 
 def write_rows(path, rows):

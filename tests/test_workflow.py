@@ -192,3 +192,15 @@ def test_bench_names_an_unknown_case(capsys):
     with pytest.raises(SystemExit):
         bench.main(["--parts", "scaling", "--cases", "drop3d,drop4d", "--out-dir", "unused"])
     assert "drop4d" in capsys.readouterr().err
+
+
+def test_benchmark_case_lists_are_checked():
+    """isph.bench.parse_cases (benchmarks/reorder.py, neighbour_skin.py): case:N with
+    the script's default N, 'none', and errors naming a bad case or N."""
+    from isph import bench
+    assert bench.parse_cases("drop3d:500,drop2d", {"drop2d": 7}) == [("drop3d", 500),
+                                                                    ("drop2d", 7)]
+    assert bench.parse_cases("none", {}) == []
+    for bad, word in (("drop4d", "drop4d"), ("drop2d:x", "integer"), ("drop2d:0", ">= 1")):
+        with pytest.raises(ValueError, match=word):
+            bench.parse_cases(bad, {"drop2d": 7})
