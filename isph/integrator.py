@@ -433,7 +433,7 @@ class Simulation:
                     # neighbours there (a skin list: searched again at the frame)
                     moved = self.reorder and self._reorder()
                     self.timings.add("output", t0)
-                    if moved or isinstance(self.nsearch, neighbors.SkinNeighborSearch):
+                    if moved or self.nsearch.keeps_list:
                         self.nsearch.invalidate()
                         self._neighbours()  # (timed as neighbours, not output)
                 prog.update(st, self.ppe.last_iterations)

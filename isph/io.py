@@ -123,6 +123,12 @@ def _frame_names(f):
     return [n for n in names if f["frames"][n].attrs.get("complete", False)]
 
 
+def _last_frame(f):
+    """The last complete frame of an open run file, or None."""
+    names = _frame_names(f)
+    return _read_frame(f["frames"][names[-1]]) if names else None
+
+
 class RunFile:
     """Writer for one run (create new, or reopen for --resume)."""
 
@@ -185,10 +191,7 @@ class RunFile:
         return self._n_frames
 
     def last_frame(self):
-        names = _frame_names(self.f)
-        if not names:
-            return None
-        return _read_frame(self.f["frames"][names[-1]])
+        return _last_frame(self.f)
 
     def write_frame(self, fr: Frame):
         name = f"{self.n_frames():06d}"
@@ -278,8 +281,7 @@ def read_frames(path, every=1):
 def read_last_frame(path):
     """The last complete frame of a run file (None if it has none)."""
     with h5py.File(path, "r") as f:
-        names = _frame_names(f)
-        return _read_frame(f["frames"][names[-1]]) if names else None
+        return _last_frame(f)
 
 
 def read_meta(path):

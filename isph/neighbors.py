@@ -478,6 +478,8 @@ class NeighborSearch:
         return (self._indices.nbytes + self._indptr.nbytes + self._counts.nbytes
                 + (self.split.nbytes if hasattr(self, "split") else 0))
 
+    keeps_list = False  # each build searches afresh (see SkinNeighborSearch)
+
     def invalidate(self):
         """Nothing is kept between builds (the interface of :class:`SkinNeighborSearch`)."""
 
@@ -590,8 +592,13 @@ class SkinNeighborSearch:
     (after a reordering of the rows, or at an output frame, so that a run resumed there
     searches at the same positions).  ``searches``: the searches so far.
 
+    ``keeps_list``: True — a build may reuse an earlier search, so a caller that needs
+    the list searched at the current positions (an output frame) invalidates first.
+
     Costs (3D drop, h/Δx 3, N = 49,976, 1 thread, session 17): a search with skin 0.2h
-    1.3× the exact one, the filter 0.25–0.3 of an exact search."""
+    1.3× the exact one, the filter ≈ 0.3 of an exact search."""
+
+    keeps_list = True
 
     def __init__(self, box, cutoff, skin, subdiv=SUBDIV, parallel=None, nsplit=None):
         if not (np.isfinite(skin) and skin > 0):
