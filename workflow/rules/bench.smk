@@ -54,6 +54,7 @@ rule bench:
         "results/bench/amg_vcycle.csv",
         "results/bench/reorder.csv",
         "results/bench/neighbour_skin.csv",
+        "results/bench/ppe_tolerance.csv",
 
 
 rule bench_quick:
@@ -188,6 +189,31 @@ rule bench_skin:
     shell:
         "{params.py} {params.repo}/benchmarks/neighbour_skin.py --threads {threads} "
         "--steps 16 --out {output} > {log} 2>&1"
+
+
+rule bench_ppe_tol:
+    """PPE tolerance against accuracy: the 2D drop, 2D Laplace, sessile 60° and 3D drop
+    validations run to their ends at each numerics.ppe_tol, and the 3D / 2D drops stepped
+    from one state at five tolerances (benchmarks/ppe_tolerance.py; ~25 min on 1 core)."""
+    output:
+        csv="results/bench/ppe_tolerance.csv",
+        png="results/bench/ppe_tolerance.png",
+    log:
+        "results/logs/bench/ppe_tolerance.log",
+    params:
+        py=BENCH_PY,
+        repo=BENCH_REPO,
+    threads: BENCH["compare_threads"]
+    resources:
+        mem_mb=6000,
+        runtime=60,
+    conda:
+        "../envs/isph.yaml"
+    shell:
+        "{params.py} {params.repo}/benchmarks/ppe_tolerance.py --threads {threads} "
+        "--tols 1e-10,1e-9,1e-8,1e-7,1e-6,1e-5,1e-4,1e-3 "
+        "--cases drop2d_a40,laplace2d,sessile60,drop3d_a20 --tmp $(mktemp -d) "
+        "--out {output.csv} > {log} 2>&1"
 
 
 rule bench_pysph:
