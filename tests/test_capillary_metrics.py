@@ -241,6 +241,8 @@ def test_rise_metric_on_a_flat_column(tmp_path):
     assert r["paper_sph"] == pytest.approx(5.12e-3)
     # 8 strips across the slot: too few to fit a meniscus (MENISCUS_MIN_STRIPS)
     assert r["meniscus_theta_deg"] is None and r["sigma_meniscus"] is None
+    assert r["meniscus_theta_series_deg"] == [None, None]
+    assert r["sigma_meniscus_ratio_series"] == [None, None]
     # the flat reservoir meets the plates' outer faces at its own level: 90°
     assert r["outer_contact_height"] == pytest.approx(0.0, abs=1e-9)
     assert r["outer_theta_deg"] == pytest.approx(90.0, abs=1e-3)
@@ -271,27 +273,39 @@ def test_rise_metric_counts_liquid_inside_the_plates(tmp_path):
     assert r["in_plates_depth_max"] == pytest.approx(2.0)
 
 
-def test_rise_metric_splits_a_meniscus_into_angle_and_tension(tmp_path):
-    """A column whose strips end exactly on a circular meniscus of 35° (paper Δx, w = 16
-    Δx), its bottom 1.8 mm above the reservoir: the fit returns 35° and the tension
-    σ_m = ρ g h_b / k of that arc, and error_bottom = (σ_m/σ)(cos θ_m/cos θ) − 1."""
+def _meniscus_run(path, thetas, hb=1.8e-3):
+    """A rise file whose frames (t = 0, 0.1, ...) hold a column whose strips end exactly
+    on a circular meniscus of thetas[k] (paper Δx, w = 16 Δx), its bottom hb above the
+    reservoir; returns (der, curvature of the last frame's arc)."""
     dx = 3.125e-5
     cfg = config.resolve({"scene": "capillary_rise", "initial": {"column_height": 2e-3}},
                          {"numerics.dx": dx})
     der, s = build(cfg)
-    w, level, hb, theta = 5e-4, 1e-3, 1.8e-3, 35.0
-    k = 2.0 * np.cos(np.radians(theta)) / w
+    w, level = 5e-4, 1e-3
     slot = (s.kind == FLUID) & (np.abs(s.x[:, 0]) < 0.5 * w)
     keep = ~slot
-    cols = []
-    for xc in np.unique(s.x[slot, 0]):
-        top = level + hb + k * xc ** 2 / (1.0 + np.sqrt(1.0 - (k * xc) ** 2))
-        ys = np.arange(s.x[slot, 1].min(), top - 0.5 * dx, dx)
-        cols.append(np.column_stack([np.full(ys.size + 1, xc), np.r_[ys, top - 0.5 * dx]]))
-    x = np.vstack([s.x[keep]] + cols)
-    kind = np.r_[s.kind[keep], np.full(len(x) - np.count_nonzero(keep), FLUID, dtype=np.int8)]
+    frames = []
+    for n, theta in enumerate(thetas):
+        k = 2.0 * np.cos(np.radians(theta)) / w
+        cols = []
+        for xc in np.unique(s.x[slot, 0]):
+            top = level + hb + k * xc ** 2 / (1.0 + np.sqrt(1.0 - (k * xc) ** 2))
+            ys = np.arange(s.x[slot, 1].min(), top - 0.5 * dx, dx)
+            cols.append(np.column_stack([np.full(ys.size + 1, xc), np.r_[ys, top - 0.5 * dx]]))
+        x = np.vstack([s.x[keep]] + cols)
+        kind = np.r_[s.kind[keep], np.full(len(x) - np.count_nonzero(keep), FLUID, dtype=np.int8)]
+        frames.append((0.1 * n, x, np.zeros_like(x), np.zeros(len(x)), kind))
+    write_run(path, cfg, frames)
+    return der, k
+
+
+def test_rise_metric_splits_a_meniscus_into_angle_and_tension(tmp_path):
+    """A column whose strips end exactly on a circular meniscus of 35° (paper Δx, w = 16
+    Δx), its bottom 1.8 mm above the reservoir: the fit returns 35° and the tension
+    σ_m = ρ g h_b / k of that arc, and error_bottom = (σ_m/σ)(cos θ_m/cos θ) − 1."""
+    dx, hb, theta = 3.125e-5, 1.8e-3, 35.0
     path = str(tmp_path / "men.h5")
-    write_run(path, cfg, [(t, x, np.zeros_like(x), np.zeros(len(x)), kind) for t in (0.0, 0.1)])
+    der, k = _meniscus_run(path, [theta, theta], hb)
     r = METRICS["rise"](path)
     assert r["height_bottom"] == pytest.approx(hb, abs=0.5 * dx)   # the centre strips' top
     assert r["meniscus_theta_deg"] == pytest.approx(theta, abs=1e-3)
@@ -303,6 +317,21 @@ def test_rise_metric_splits_a_meniscus_into_angle_and_tension(tmp_path):
     predicted = r["sigma_meniscus_ratio"] * np.cos(np.radians(r["meniscus_theta_deg"])) \
         / np.cos(np.radians(30.0)) - 1.0
     assert r["error_bottom"] == pytest.approx(predicted, abs=0.5 * dx / r["jurin_bottom"])
+
+
+def test_rise_metric_fits_each_frame_meniscus_on_its_own(tmp_path):
+    """Frames whose menisci are arcs of 35°, 45° and 30° with the same bottom: the series
+    read each frame's angle and tension ρ g h_b / k (∝ 1/cos θ), while the late-frame
+    keys read the last frame only (late: t ≥ 0.75 t_last)."""
+    hb, thetas = 1.8e-3, [35.0, 45.0, 30.0]
+    path = str(tmp_path / "men3.h5")
+    der, _ = _meniscus_run(path, thetas, hb)
+    r = METRICS["rise"](path)
+    assert r["meniscus_theta_series_deg"] == pytest.approx(thetas, abs=1e-3)
+    w = 5e-4
+    sig = [der.rho * 9.81 * hb * w / (2.0 * np.cos(np.radians(t))) / der.sigma for t in thetas]
+    assert r["sigma_meniscus_ratio_series"] == pytest.approx(sig, rel=1e-3)
+    assert r["meniscus_theta_deg"] == pytest.approx(30.0, abs=1e-3)
 
 
 def test_fluctuation_metric_matches_array_function(tmp_path):

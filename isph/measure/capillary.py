@@ -416,6 +416,11 @@ def measure_rise(path, max_frames=60):
         for a flat meniscus)
     meniscus_theta_range_deg : (min, max) of θ_m over margins of 0, 1, 2 Δx (the fit's
         sensitivity to the strips next to the plates)
+    meniscus_theta_series_deg, sigma_meniscus_ratio_series : θ_m and σ_m/σ of each frame
+        of the ``t`` series on its own (the same fit, one frame's tops; None where that
+        frame has none): whether two columns that stop apart differ in the angle their
+        menisci meet the plates at (contact-angle hysteresis) or in the tension ρ g h_b /
+        k, i.e. in a column that the plates hold off its hydrostatic balance
     outer_contact_height, outer_theta_deg : the reservoir's contact line on the plates'
         outer faces above outer_level [m] (last frame), and the angle it implies on a
         single vertical plate, h_c = l_c √(2(1 − sin θ)) (:func:`~isph.measure.rise.
@@ -457,6 +462,7 @@ def measure_rise(path, max_frames=60):
     late_idx = np.flatnonzero(tt >= LATE_FRACTION * t_last)
     men = _meniscus([xl[k] for k in late_idx], [hs[k]["outer_level"] for k in late_idx], w,
                     der, lay["g"])
+    per_frame = [_meniscus([xk], [hk["outer_level"]], w, der, lay["g"]) for xk, hk in zip(xl, hs)]
     hc, th_out = _rise.outer_contact(xl[-1], -0.5 * w - t_pl, 0.5 * w + t_pl, der.dx,
                                      last["outer_level"], lc)
     out = {"height_bottom": _num(last["meniscus_bottom"]), "height_mean": _num(last["mean_column"]),
@@ -480,6 +486,8 @@ def measure_rise(path, max_frames=60):
            "paper_analytic": row[0] * 1e-3 if row else None,
            "paper_sph": row[1] * 1e-3 if row else None,
            "outer_contact_height": _num(hc), "outer_theta_deg": _num(th_out), **men,
+           "meniscus_theta_series_deg": [m["meniscus_theta_deg"] for m in per_frame],
+           "sigma_meniscus_ratio_series": [m["sigma_meniscus_ratio"] for m in per_frame],
            **_in_plates([xl[k] for k in late_idx], w, t_pl, der.dx,
                         cfg["geometry.depth"] - cfg["geometry.immersion"])}
     out.update(measure_status(path))
