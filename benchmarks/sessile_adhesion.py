@@ -7,14 +7,29 @@ mirror wall) at the strength ratio that the table gives for each angle, run with
 chosen adhesion; the macroscopic angle by the circle fit, late mean (t ≥ 11.25).
 
     python benchmarks/sessile_adhesion.py --adhesion smooth [--h-ratio 3.5] \
-        [--radius-dx 20] [--angles 30,60,90]
+        [--radius-dx 20] [--angles 30,60,90] [--out F.csv]
 
-About a minute a drop on one core at R₀/Δx 20.
+``--radius-dx 20,30,40,60``: the same drops at several sizes (the calibration's table
+holds 2D drops of R₀/Δx 20 and 40: a size off the table tests whether the angle it
+gives is the wall's or the drop's).  About a minute a drop on one core at R₀/Δx 20, 4
+at 30, 7 at 40, ≈ 30 at 60.
 """
 import argparse
 
 from isph import wetting
 from isph._numba import set_threads
+from isph.bench import write_rows
+
+
+def _sizes(text):
+    try:
+        out = [int(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--radius-dx must be whole numbers, got {text!r}")
+    if any(n < 4 for n in out):
+        raise argparse.ArgumentTypeError(f"--radius-dx must be >= 4 (a drop of a few "
+                                         f"particles has no angle), got {text!r}")
+    return out
 
 
 def main(argv=None):
@@ -22,20 +37,26 @@ def main(argv=None):
     ap.add_argument("--adhesion", default="smooth", choices=("lattice", "smooth", "normal"))
     ap.add_argument("--points", type=int, default=3, help="wall.adhesion_points (smooth)")
     ap.add_argument("--h-ratio", type=float, default=3.5)
-    ap.add_argument("--radius-dx", type=int, default=20)
+    ap.add_argument("--radius-dx", type=_sizes, default=[20], help="R₀/Δx, one or a list")
     ap.add_argument("--angles", default="30,60,90")
+    ap.add_argument("--out", help="also write the rows to this CSV")
     a = ap.parse_args(argv)
     set_threads(1)
+    rows = []
     for th in (float(v) for v in a.angles.split(",")):
         ratio = wetting.ratio_for_angle(th, 2, a.h_ratio, "renormalised", "mirror")
-        r = wetting.measure_row(2, a.h_ratio, "renormalised", "mirror", ratio, a.radius_dx,
-                                overrides={"wall.adhesion": a.adhesion,
-                                           "wall.adhesion_points": a.points})
-        keys = ("status", "angle_capfit", "angle_capfit_sd", "angle_paper", "standoff",
-                "wall_s")
-        print(f"theta {th:g} (ratio {ratio:.4f}), {a.adhesion}: " + ", ".join(
-            f"{k} {r[k]:.4g}" if isinstance(r[k], float) else f"{k} {r[k]}" for k in keys),
-            flush=True)
+        for n in a.radius_dx:
+            r = wetting.measure_row(2, a.h_ratio, "renormalised", "mirror", ratio, n,
+                                    overrides={"wall.adhesion": a.adhesion,
+                                               "wall.adhesion_points": a.points})
+            keys = ("status", "angle_capfit", "angle_capfit_sd", "angle_paper", "standoff",
+                    "wall_s")
+            print(f"theta {th:g} (ratio {ratio:.4f}), R0/dx {n}, {a.adhesion}: " + ", ".join(
+                f"{k} {r[k]:.4g}" if isinstance(r[k], float) else f"{k} {r[k]}"
+                for k in keys), flush=True)
+            rows.append(dict(r, theta_set_deg=th, adhesion=a.adhesion))
+    if a.out:
+        write_rows(a.out, rows)
 
 
 if __name__ == "__main__":

@@ -462,7 +462,8 @@ def measure_rise(path, max_frames=60):
     late_idx = np.flatnonzero(tt >= LATE_FRACTION * t_last)
     men = _meniscus([xl[k] for k in late_idx], [hs[k]["outer_level"] for k in late_idx], w,
                     der, lay["g"])
-    per_frame = [_meniscus([xk], [hk["outer_level"]], w, der, lay["g"]) for xk, hk in zip(xl, hs)]
+    per_frame = [_meniscus([xk], [hk["outer_level"]], w, der, lay["g"])
+                 for xk, hk in zip(xl, hs)]
     hc, th_out = _rise.outer_contact(xl[-1], -0.5 * w - t_pl, 0.5 * w + t_pl, der.dx,
                                      last["outer_level"], lc)
     out = {"height_bottom": _num(last["meniscus_bottom"]), "height_mean": _num(last["mean_column"]),
