@@ -53,18 +53,18 @@ def main(argv=None):
         over["geometry.initial_angle_deg"] = a.initial_angle_deg  # checked by the scene
     set_threads(1)
     rows = []
+    keys = ("status", "angle_capfit", "angle_capfit_sd", "angle_paper", "standoff", "wall_s")
     for th in (float(v) for v in a.angles.split(",")):
         ratio = wetting.ratio_for_angle(th, 2, a.h_ratio, "renormalised", "mirror")
         for n in a.radius_dx:
             r = wetting.measure_row(2, a.h_ratio, "renormalised", "mirror", ratio, n,
                                     t_end=a.t_end, overrides=over)
-            keys = ("status", "angle_capfit", "angle_capfit_sd", "angle_paper", "standoff",
-                    "wall_s")
             print(f"theta {th:g} (ratio {ratio:.4f}), R0/dx {n}, {a.adhesion}: " + ", ".join(
                 f"{k} {r[k]:.4g}" if isinstance(r[k], float) else f"{k} {r[k]}"
                 for k in keys), flush=True)
             rows.append(dict(r, theta_set_deg=th, adhesion=a.adhesion,
-                             initial_angle_deg=a.initial_angle_deg or 90.0))
+                             initial_angle_deg=(90.0 if a.initial_angle_deg is None
+                                                else a.initial_angle_deg)))
     if a.out:
         write_rows(a.out, rows)
 
