@@ -127,22 +127,6 @@ def step_rows(case, n, tols, steps):
     return rows
 
 
-def read_rows(path):
-    """Rows of an earlier output CSV, numbers as floats (``status``, ``case`` as text)."""
-    import csv
-    out = []
-    with open(path, newline="") as fh:
-        for r in csv.DictReader(fh):
-            row = {}
-            for k, v in r.items():
-                try:
-                    row[k] = float(v) if v != "" else math.nan
-                except ValueError:
-                    row[k] = v
-            out.append(row)
-    return out
-
-
 def figure(path, rows):
     import matplotlib
     matplotlib.use("Agg")
@@ -204,7 +188,7 @@ def main(argv=None):
     if a.merge:
         keyed = {}  # (part, case, tolerance): a later file's row replaces an earlier one
         for path in a.merge:
-            for r in read_rows(path):
+            for r in bench.read_rows(path):
                 keyed[(r["part"], r["case"], r["ppe_tol"])] = r
         rows = list(keyed.values())
         bench.write_rows(a.out, rows)

@@ -386,6 +386,23 @@ def write_rows(path, rows):
         w.writerows(rows)
 
 
+def read_rows(path):
+    """The rows of a CSV that :func:`write_rows` wrote: numbers as floats, empty cells as
+    NaN, anything else (case names, statuses) as text (benchmarks/ppe_tolerance.py
+    --merge)."""
+    out = []
+    with open(path, newline="") as fh:
+        for r in csv.DictReader(fh):
+            row = {}
+            for k, v in r.items():
+                try:
+                    row[k] = float(v) if v != "" else math.nan
+                except ValueError:
+                    row[k] = v
+            out.append(row)
+    return out
+
+
 def fit_slopes(rows):
     """Log–log slope of seconds per step (and per phase) against N, per case."""
     out = []

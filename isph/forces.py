@@ -171,10 +171,11 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
     symmetric pair terms, so the half-pair loop adds them to both rows); or (1, 3, 3),
     not written.  fill_out: (nf,) — the kernel fill of fluid i (:func:`kernel_fill`,
     ``ksum_full`` > 0) from the same pass; or (0,), not written.  wall_visc: factor on
-    the viscous term of pairs with WALL particles (1 no-slip, 0 free-slip walls).  wall_normal: if True, the pair force of the WALL
-    neighbours on fluid i is replaced by its component along the wall normal
-    n_i = −Σ_wall ∇_iW_ib / |Σ_wall ∇_iW_ib| (``wall.adhesion: normal``); walls carry no
-    reaction, so no pair's momentum balance is broken.  wall_off: (k,) offsets [m]; if
+    the viscous term of pairs with WALL particles (1 no-slip, 0 free-slip walls).
+    wall_normal: if True, the pair force of the WALL neighbours on fluid i is replaced by
+    its component along the wall normal n_i = −Σ_wall ∇_iW_ib / |Σ_wall ∇_iW_ib|
+    (``wall.adhesion: normal``); walls carry no reaction, so no pair's momentum balance
+    is broken.  wall_off: (k,) offsets [m]; if
     k > 1 (``wall.adhesion: smooth``) the wall pair force on fluid i keeps its part along
     n_i and takes its tangential part from the wall as the continuum of its cells: the
     sum over WALL neighbours j of the mean over the k^d points x_j + δ, δ ∈ wall_off^d,

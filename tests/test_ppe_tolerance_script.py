@@ -6,6 +6,8 @@ import os
 
 import pytest
 
+from isph.bench import write_rows
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCRIPT = os.path.join(HERE, "..", "benchmarks", "ppe_tolerance.py")
 
@@ -34,18 +36,11 @@ def test_unknown_case_and_part_are_named(mod, capsys):
     assert "speed" in capsys.readouterr().err
 
 
-def _write(path, rows):
-    with open(path, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
-
-
 def test_merge_lets_a_later_file_replace_a_row(mod, tmp_path):
     a, b, out = tmp_path / "a.csv", tmp_path / "b.csv", tmp_path / "m.csv"
     row = {"part": "validation", "case": "laplace2d", "status": "ok", "error": 0.03}
-    _write(a, [dict(row, ppe_tol=1e-8), dict(row, ppe_tol=1e-6, error=0.04)])
-    _write(b, [dict(row, ppe_tol=1e-6, error=0.05)])
+    write_rows(a, [dict(row, ppe_tol=1e-8), dict(row, ppe_tol=1e-6, error=0.04)])
+    write_rows(b, [dict(row, ppe_tol=1e-6, error=0.05)])
     assert mod.main(["--merge", str(a), str(b), "--out", str(out)]) == 0
     got = {float(r["ppe_tol"]): float(r["error"]) for r in csv.DictReader(open(out))}
     assert got == {1e-8: 0.03, 1e-6: 0.05}
