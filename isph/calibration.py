@@ -208,7 +208,7 @@ def main(argv=None):
                     help="comma-separated row counts: χ at each, the spread (max − min)/2 "
                          "goes to chi_spread")
     ap.add_argument("--threads", type=int, default=None)
-    ap.add_argument("--write", action="store_true", help=f"write the row into the table")
+    ap.add_argument("--write", action="store_true", help="write the row into the table")
     ap.add_argument("--table", default=str(TABLE), help="table path (default: %(default)s)")
     a = ap.parse_args(argv)
     row = measure_slab(a.dim, a.h_ratio, a.pressure_gradient, a.rows, a.t_end,

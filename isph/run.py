@@ -1,9 +1,7 @@
 """Run a scene: build, simulate, write — the API behind ``isph run``."""
 from __future__ import annotations
 
-import numpy as np
 
-from . import config as _config
 from .integrator import Simulation, State
 from .io import RunFile
 from .scenes import get_scene

@@ -15,7 +15,7 @@ from isph.kinds import FLUID, WALL
 from isph.measure import METRICS
 from isph.measure.capillary import slab_surface_tension
 from isph.run import build
-from isph.scenes.base import centred_lattice, lattice
+from isph.scenes.base import centred_lattice
 from isph.setup import derive
 
 KEYS = {

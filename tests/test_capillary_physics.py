@@ -25,7 +25,6 @@ period +55 % (A/Δx = 20), +42 % (A/Δx = 40), ≈ +54 % from the half-cycles at
 Refining Δx does not remove it, nor does Δt (period within 2 % for Δt × 1, ½, ¼).
 (The 3D static drop at R/Δx = 7.4, h/Δx = 3 happens to give 2σ/R within 1.4 %.)
 """
-import math
 
 import numpy as np
 import pytest

@@ -12,7 +12,7 @@ from scipy.spatial import cKDTree
 from isph import config
 from isph.kinds import FLUID, WALL
 from isph.run import build
-from isph.scenes import capillary_rise, oscillating_drop, sessile_drop, static_drop
+from isph.scenes import capillary_rise, oscillating_drop, sessile_drop
 
 SCENES = Path(__file__).resolve().parents[1] / "config" / "scenes"
 YAMLS = ["oscillating_drop", "oscillating_drop_3d", "static_drop", "static_drop_3d",

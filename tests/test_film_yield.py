@@ -16,7 +16,6 @@ arrives (README).  With ``wall.adhesion: smooth`` (the wall's tangential force f
 continuum of its cells, isph/forces.py; session 14) the h/Δx 3.5 film flows: 0.99 U_N at
 0.15 s, and 0.84 U_N at a tenth of the stress.  About 8 s a run on one core.
 """
-import numpy as np
 import pytest
 
 from isph import config

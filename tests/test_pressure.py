@@ -47,7 +47,6 @@ def test_kappa_scaling():
 
 @pytest.mark.parametrize("clip", [True, False])
 def test_matrix_symmetric_positive_definite(clip):
-    rng = np.random.default_rng(0)
     x, ppe = _disc(2, 1.0, 0.1, 2.5, clip=clip)
     A = ppe.matrix()
     assert abs(A - A.T).max() < 1e-10 * abs(A).max()

@@ -261,7 +261,7 @@ def test_normal_wall_adhesion_on_a_flat_wall_removes_only_the_tangential_grip():
     wall's pair force has a tangential part that pulls it into the wall's hollows
     (the grip); with normal adhesion the tangential part is zero and the normal part
     is the lattice's own."""
-    dx, h = 1.0, 3.5
+    h = 3.5  # Δx = 1
     wall = np.array([[i + 0.5, -j - 0.5] for i in range(-12, 12) for j in range(8)], float)
     out = []
     for shift in (0.0, 0.25):

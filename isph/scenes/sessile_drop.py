@@ -28,7 +28,6 @@ Units: arbitrary and consistent (ρ = 1, σ = 1 by default, as in the paper's §
 import math
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ..config import ConfigError, Param
 from ..kinds import FLUID, WALL
