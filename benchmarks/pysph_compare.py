@@ -6,7 +6,10 @@
         [--out results/bench/pysph.csv] [--figure results/bench/pysph.png]
 
 PySPH lives in its own virtual environment outside the repository (shared/PEERS.md);
-it is never a project dependency.  Each PySPH run is
+it is never a project dependency.  ``--pysph-venv DIR`` makes the script install it
+there itself where DIR holds no PySPH yet (``python3 -m venv DIR``, ``DIR/bin/pip install
+pysph==1.0b2``: builds from source, a few minutes, needs the package registry) and use
+it; ``--pysph-python`` names the interpreter of an existing one instead.  Each PySPH run is
 ``pysph run elliptical_drop --scheme S --openmp --tf 0.0075 --nx NX -d DIR`` with
 OMP_NUM_THREADS = --threads (Δx = 1/NX, h = 1.3Δx, Gaussian kernel; PySPH 1.0b2's
 elliptical_drop offers ``wcsph`` and ``iisph`` only, so iisph is its incompressible
@@ -31,7 +34,6 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import math
 import os
 import re
 import subprocess
@@ -68,6 +70,33 @@ def _metrics(x, y, t, dx):
     ea, eb = a / ex["a"] - 1.0, b / ex["b"] - 1.0
     return {"t": float(t), "a": a, "b": b, "a_error": ea, "b_error": eb,
             "semi_axis_error": max(abs(ea), abs(eb))}
+
+
+PYSPH_REQUIREMENT = "pysph==1.0b2"  # the version of the issue's anchors (shared/PEERS.md)
+
+
+def pysph_python(venv, run=subprocess.run):
+    """The interpreter of the PySPH virtual environment at ``venv``; creates it and
+    installs PYSPH_REQUIREMENT where it cannot import pysph yet.  The environment must
+    lie outside this repository (PySPH is never a project dependency).  ``run``:
+    subprocess.run (a test replaces it)."""
+    venv = Path(venv).expanduser().resolve()
+    if venv == ROOT or ROOT in venv.parents:
+        raise ValueError(f"--pysph-venv {venv} lies inside the repository {ROOT}; "
+                         f"PySPH must live outside it")
+    py = venv / "bin" / "python"
+    if py.exists() and run([str(py), "-c", "import pysph"], capture_output=True).returncode == 0:
+        return str(py)
+    print(f"installing {PYSPH_REQUIREMENT} into {venv} (builds from source, minutes)",
+          flush=True)
+    for cmd in ([sys.executable, "-m", "venv", str(venv)],
+                [str(py), "-m", "pip", "install", "-q", PYSPH_REQUIREMENT]):
+        r = run(cmd)
+        if r.returncode != 0:
+            raise RuntimeError(f"PySPH install failed ({' '.join(cmd)}: exit {r.returncode})")
+    if run([str(py), "-c", "import pysph"], capture_output=True).returncode != 0:
+        raise RuntimeError(f"{py} still cannot import pysph after the install")
+    return str(py)
 
 
 def run_pysph(py, scheme, nx, threads, work):
@@ -181,6 +210,9 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--pysph-python", default="", help="python of the PySPH venv ('' = skip PySPH)")
+    p.add_argument("--pysph-venv", default="",
+                   help="a PySPH venv outside the repository, created and installed where "
+                        "missing (instead of --pysph-python)")
     p.add_argument("--schemes", default="iisph")
     p.add_argument("--nx", default="20,30,40")
     p.add_argument("--isph-dx", default="0.1,0.07,0.05,0.035,0.025")
@@ -191,6 +223,13 @@ def main(argv=None):
     p.add_argument("--from-csv", default=None, nargs="+",
                    help="re-summarise earlier --out CSVs (merged) instead of running")
     a = p.parse_args(argv)
+    if a.pysph_venv and a.pysph_python:
+        p.error("give --pysph-python or --pysph-venv, not both")
+    if a.pysph_venv and not a.from_csv:
+        try:
+            a.pysph_python = pysph_python(a.pysph_venv)
+        except ValueError as e:
+            p.error(str(e))
     if a.from_csv:
         rows = []
         for path in a.from_csv:

@@ -460,6 +460,7 @@ WORKFLOW_DEFAULTS = {  # the `bench:` config section of workflow/rules/bench.smk
     "max_n": None,
     "baseline_rev": "78f9793",
     "pysph_python": None,
+    "pysph_venv": "~/.cache/isph/pysph-1.0b2",
     "pysph_schemes": ["iisph"],
     "pysph_nx": [20, 30, 40],
     "isph_dx": [0.1, 0.07, 0.05, 0.035, 0.025],
