@@ -726,12 +726,17 @@ class PPE:
         """``auto`` may move this solver to AMG: CG with a free surface and pyamg present."""
         return self.preconditioner == "auto" and not self.use_amg and self._amg_available
 
-    def aux_matrix(self):
-        """The auxiliary matrix P of the AMG preconditioner (module docstring), CSR."""
+    def aux_matrix(self, radius=None):
+        """The auxiliary matrix P of the AMG preconditioner (module docstring), CSR: the
+        pairs closer than ``radius`` Δx (default ``AUX_RADIUS``; other radii for
+        benchmarks/ppe_preconditioners.py)."""
         import scipy.sparse as sp
         nf = self.nf
+        radius = AUX_RADIUS if radius is None else float(radius)
+        if not (math.isfinite(radius) and radius > 0.0):
+            raise ValueError(f"aux_matrix radius must be a positive number of dx, got {radius!r}")
         # |A_ab| of a fluid pair at distance r: V (2/ρ) |dW/dr| / r · r²/(r² + ε²)
-        r = AUX_RADIUS * self.dx
+        r = radius * self.dx
         thr = (self.V * (2.0 / self.rho) * abs(kernels.dw_over_r(r, self.h, self.dim))
                * r * r / (r * r + self.eps ** 2))
         rows, cols, vals, full, kept = _aux_entries(self.hptr, self.iarr, self.ibase,

@@ -204,3 +204,17 @@ def test_benchmark_case_lists_are_checked():
     for bad, word in (("drop4d", "drop4d"), ("drop2d:x", "integer"), ("drop2d:0", ">= 1")):
         with pytest.raises(ValueError, match=word):
             bench.parse_cases(bad, {"drop2d": 7})
+
+
+def test_dry_run_of_bench_all_plans_every_benchmark(workdir):
+    """``snakemake bench_all``: the one command behind results/bench/README.md plans the
+    bench target, each benchmark script of BENCH_SCRIPTS and the PySPH comparison, which
+    installs PySPH outside the repository where bench.pysph_python is not given."""
+    rc, out = smk(["bench_all", "-n", "-p"], workdir, timeout=180)
+    assert rc == 0, out[-3000:]
+    for rule in ("bench_core", "bench_script", "bench_pysph", "bench_ppe_tol"):
+        assert f"\n{rule}" in out, f"rule {rule} not planned:\n{out[-3000:]}"
+    for name in ("fused_pass", "ppe_float32", "ppe_warm_start", "ppe_preconditioners"):
+        assert f"results/bench/{name}.csv" in out, name
+        assert f"benchmarks/{name}.py" in out, name
+    assert "--pysph-venv '~/.cache/isph/pysph-1.0b2'" in out, out[-3000:]

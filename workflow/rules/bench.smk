@@ -7,7 +7,11 @@
 #   snakemake --cores 2 bench          core cases + scaling (2D and 3D to 1e6; 3D 1e6 ≈ 8 GiB) +
 #                                      threads + baseline: about an hour on 2 cores
 #   snakemake --cores 2 bench_quick    small sizes, a few minutes
-#   snakemake --cores 2 bench_pysph    elliptical drop vs PySPH (needs bench.pysph_python)
+#   snakemake --cores 2 bench_pysph    elliptical drop vs PySPH (installs PySPH into
+#                                      bench.pysph_venv, outside the repo, where missing)
+#   snakemake --cores 2 bench_all      bench, bench_pysph and the benchmark scripts of
+#                                      BENCH_SCRIPTS below in one command (not: the
+#                                      comparisons read from rise run files)
 #
 # Outputs:
 #   results/bench/{core,scaling,scaling_fit,threads}.csv, results/bench/bench.png
@@ -16,6 +20,7 @@
 #   results/bench/reorder.csv           particle order in memory: lattice, shuffled, sorted
 #   results/bench/neighbour_skin.csv    Verlet skin of the neighbour list on the drops
 #   results/bench/pysph.csv, pysph.png  semi-axis error vs wall time, particle-steps/s
+#   results/bench/{fused_pass,ppe_float32,ppe_warm_start,ppe_preconditioners}.csv  (bench_all)
 #   (bench_quick: the same under results/bench/quick/)
 #
 # Config: an optional `bench:` section of config/config.yaml.  Every key is optional;
@@ -26,8 +31,8 @@
 #     steps: 5                # timed steps per size (after two warm-up steps)
 #     max_n: null             # skip sizes above this particle count (memory / time)
 #     baseline_rev: 78f9793   # engine revision for baseline.csv (before the rewrite)
-#     pysph_python: null      # python of a venv with PySPH (outside the repo), e.g.
-#                             # /tmp/pysph_venv/bin/python; bench_pysph needs it
+#     pysph_python: null      # python of an existing venv with PySPH (outside the repo)
+#     pysph_venv: ~/.cache/isph/pysph-1.0b2   # else bench_pysph installs PySPH here
 #     pysph_schemes: [iisph]  # PySPH 1.0b2's elliptical_drop has wcsph and iisph only
 #     pysph_nx: [20, 30, 40]  # PySPH --nx (Δx = 1/nx)
 #     isph_dx: [0.1, 0.07, 0.05, 0.035, 0.025]   # isph Δx for the same drop (R = 1)
@@ -55,6 +60,46 @@ rule bench:
         "results/bench/reorder.csv",
         "results/bench/neighbour_skin.csv",
         "results/bench/ppe_tolerance.csv",
+
+
+# results/bench/{name}.csv <- python benchmarks/{name}.py ARGS --out ... (each a
+# before/after or side-by-side in one process; minutes on 1-2 cores)
+BENCH_SCRIPTS = {
+    "fused_pass": "--threads 1",                            # the a* pass with its row sums
+    "ppe_float32": "--threads 2",                           # float32 PPE coefficients
+    "ppe_warm_start": "--threads 1 --cases drop2d_a80,drop3d",  # extrapolated warm start
+    "ppe_preconditioners": "--threads 1,2 --reps 5",        # Jacobi vs IC(0) vs AMG
+}
+
+
+rule bench_all:
+    input:
+        rules.bench.input,
+        expand("results/bench/{name}.csv", name=BENCH_SCRIPTS),
+        "results/bench/pysph.csv",
+
+
+rule bench_script:
+    """One of BENCH_SCRIPTS (benchmarks/{name}.py) with its arguments."""
+    output:
+        "results/bench/{name}.csv",
+    wildcard_constraints:
+        name="|".join(BENCH_SCRIPTS),
+    log:
+        "results/logs/bench/{name}.log",
+    params:
+        py=BENCH_PY,
+        repo=BENCH_REPO,
+        args=lambda wc: BENCH_SCRIPTS[wc.name],
+    threads: 2
+    resources:
+        mem_mb=6000,
+        runtime=60,
+    conda:
+        "../envs/isph.yaml"
+    shell:
+        "{params.py} {params.repo}/benchmarks/{wildcards.name}.py {params.args} "
+        "--out {output} > {log} 2>&1"
 
 
 rule bench_quick:
@@ -225,7 +270,8 @@ rule bench_pysph:
     params:
         py=BENCH_PY,
         repo=BENCH_REPO,
-        pysph=BENCH["pysph_python"] or "",
+        pysph=(f"--pysph-python '{BENCH['pysph_python']}'" if BENCH["pysph_python"]
+               else f"--pysph-venv '{BENCH['pysph_venv']}'"),
         schemes=",".join(BENCH["pysph_schemes"]),
         nx=",".join(str(v) for v in BENCH["pysph_nx"]),
         dx=",".join(str(v) for v in BENCH["isph_dx"]),
@@ -237,7 +283,7 @@ rule bench_pysph:
     conda:
         "../envs/isph.yaml"
     shell:
-        "{params.py} {params.repo}/benchmarks/pysph_compare.py --pysph-python '{params.pysph}' "
+        "{params.py} {params.repo}/benchmarks/pysph_compare.py {params.pysph} "
         "--schemes {params.schemes} --nx {params.nx} --isph-dx {params.dx} "
         "--isph-h-ratio {params.hr} --threads {threads} --out {output.csv} "
         "--figure {output.png} > {log} 2>&1"
