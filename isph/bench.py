@@ -257,7 +257,7 @@ PLANS = {
     "core": {"drop2d": [4000], "drop3d": [50_000]},  # A/Δx = 80 ↔ N ≈ 4,020 in 2D
     "scaling": {"drop2d": [1000, 10_000, 100_000, 1_000_000],
                 "drop3d": [1000, 10_000, 50_000, 100_000, 1_000_000]},
-    "threads": {"drop2d": [20_000], "drop3d": [10_000]},
+    "threads": {"drop2d": [20_000], "drop3d": [10_000, 50_000]},  # 5e4: the 3D case
 }
 QUICK = {
     "core": {"drop2d": [4000], "drop3d": [4000]},

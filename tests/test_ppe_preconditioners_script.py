@@ -1,6 +1,5 @@
 """benchmarks/ppe_preconditioners.py: its IC(0) factor against exact linear algebra, and
 one small run of the script (the timings are the benchmark's, not a test's)."""
-import importlib.util
 import os
 
 import numpy as np
@@ -13,14 +12,6 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 SCRIPT = os.path.join(HERE, "..", "benchmarks", "ppe_preconditioners.py")
 
 
-@pytest.fixture(scope="module")
-def mod():
-    spec = importlib.util.spec_from_file_location("ppe_preconditioners", SCRIPT)
-    m = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(m)
-    return m
-
-
 def _laplacian_2d(n):
     """5-point Dirichlet Laplacian on an n × n grid: an SPD M-matrix."""
     T = sp.diags([-1.0, 2.0, -1.0], [-1, 0, 1], shape=(n, n))
@@ -28,13 +19,13 @@ def _laplacian_2d(n):
     return (sp.kron(I, T) + sp.kron(T, I)).tocsr()
 
 
-def test_ic0_of_a_tridiagonal_matrix_is_its_exact_cholesky(mod):
+def test_ic0_of_a_tridiagonal_matrix_is_its_exact_cholesky(script):
     # no fill exists for a tridiagonal matrix: IC(0) = Cholesky, the apply solves exactly
     n = 40
     rng = np.random.default_rng(3)
     off = -rng.uniform(0.2, 1.0, n - 1)
     A = sp.diags([off, 2.5 + rng.uniform(0, 1, n), off], [-1, 0, 1]).tocsr()
-    M = mod.IC0(A)
+    M = script.IC0(A)
     assert M.fixed_pivots == 0
     r = rng.standard_normal(n)
     z = M(r)
@@ -44,9 +35,9 @@ def test_ic0_of_a_tridiagonal_matrix_is_its_exact_cholesky(mod):
     np.testing.assert_allclose(Lic, L, atol=1e-13)
 
 
-def test_ic0_matches_the_matrix_on_its_pattern_and_only_there(mod):
+def test_ic0_matches_the_matrix_on_its_pattern_and_only_there(script):
     A = _laplacian_2d(9)
-    M = mod.IC0(A)
+    M = script.IC0(A)
     n = A.shape[0]
     L = sp.csr_matrix((M.lv, M.li, M.lp), shape=(n, n))
     LLt = (L @ L.T).toarray()
@@ -62,26 +53,26 @@ def test_ic0_matches_the_matrix_on_its_pattern_and_only_there(mod):
         assert r @ M(r) > 0.0
 
 
-def test_ic0_rejects_a_row_without_its_diagonal(mod):
+def test_ic0_rejects_a_row_without_its_diagonal(script):
     A = sp.csr_matrix(np.array([[0.0, 1.0], [1.0, 2.0]]))
     A.eliminate_zeros()
     with pytest.raises(ValueError, match="diagonal"):
-        mod.IC0(A)
+        script.IC0(A)
 
 
-def test_radii_are_checked(mod, capsys):
-    assert mod.parse_radii("1.5,2.5") == [1.5, 2.5]
+def test_radii_are_checked(script, capsys):
+    assert script.parse_radii("1.5,2.5") == [1.5, 2.5]
     for bad in ("0", "-1", "abc", "1.5,,2", "nan"):
         with pytest.raises(ValueError, match="--radii"):
-            mod.parse_radii(bad)
+            script.parse_radii(bad)
     with pytest.raises(SystemExit):
-        mod.main(["--cases", "nodrop:100"])
+        script.main(["--cases", "nodrop:100"])
     assert "nodrop" in capsys.readouterr().err
 
 
-def test_every_preconditioner_solves_the_same_system(mod, tmp_path):
+def test_every_preconditioner_solves_the_same_system(script, tmp_path):
     out = tmp_path / "pc.csv"
-    assert mod.main(["--cases", "drop2d:400", "--radii", "1.5,7.6", "--reps", "1",
+    assert script.main(["--cases", "drop2d:400", "--radii", "1.5,7.6", "--reps", "1",
                      "--warm", "2", "--out", str(out)]) == 0
     rows = {r["variant"]: r for r in read_rows(out)}
     assert set(rows) >= {"jacobi", "ic0_r1.5", "ic0_r7.6"}

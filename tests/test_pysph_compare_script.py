@@ -1,6 +1,5 @@
 """benchmarks/pysph_compare.py: the PySPH environment it installs for itself (no PySPH
 is installed here: the installer's commands are checked, not run)."""
-import importlib.util
 import os
 from types import SimpleNamespace
 
@@ -8,14 +7,6 @@ import pytest
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCRIPT = os.path.join(HERE, "..", "benchmarks", "pysph_compare.py")
-
-
-@pytest.fixture(scope="module")
-def mod():
-    spec = importlib.util.spec_from_file_location("pysph_compare", SCRIPT)
-    m = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(m)
-    return m
 
 
 class FakeRun:
@@ -35,37 +26,37 @@ class FakeRun:
         return SimpleNamespace(returncode=0)
 
 
-def test_an_environment_inside_the_repository_is_refused(mod):
+def test_an_environment_inside_the_repository_is_refused(script):
     with pytest.raises(ValueError, match="inside the repository"):
-        mod.pysph_python(mod.ROOT / "pysph_env", run=FakeRun())
+        script.pysph_python(script.ROOT / "pysph_env", run=FakeRun())
     with pytest.raises(SystemExit):
-        mod.main(["--pysph-venv", str(mod.ROOT / "x"), "--isph-dx", "0.1"])
+        script.main(["--pysph-venv", str(script.ROOT / "x"), "--isph-dx", "0.1"])
 
 
-def test_an_existing_environment_is_used_as_it_is(mod, tmp_path):
+def test_an_existing_environment_is_used_as_it_is(script, tmp_path):
     (tmp_path / "bin").mkdir()
     (tmp_path / "bin" / "python").write_text("")
     run = FakeRun(installed=True)
-    assert mod.pysph_python(tmp_path, run=run) == str(tmp_path / "bin" / "python")
+    assert script.pysph_python(tmp_path, run=run) == str(tmp_path / "bin" / "python")
     assert len(run.calls) == 1  # the import check only: nothing installed
 
 
-def test_a_missing_environment_is_created_and_pinned(mod, tmp_path):
+def test_a_missing_environment_is_created_and_pinned(script, tmp_path):
     run = FakeRun()
-    py = mod.pysph_python(tmp_path / "env", run=run)
+    py = script.pysph_python(tmp_path / "env", run=run)
     assert py == str(tmp_path / "env" / "bin" / "python")
     venv, pip, check = run.calls
     assert venv[1:] == ["-m", "venv", str(tmp_path / "env")]
-    assert pip[0] == py and "install" in pip and mod.PYSPH_REQUIREMENT in pip
-    assert mod.PYSPH_REQUIREMENT == "pysph==1.0b2"
+    assert pip[0] == py and "install" in pip and script.PYSPH_REQUIREMENT in pip
+    assert script.PYSPH_REQUIREMENT == "pysph==1.0b2"
     assert check[-1] == "import pysph"
 
 
-def test_a_failed_install_raises(mod, tmp_path):
+def test_a_failed_install_raises(script, tmp_path):
     with pytest.raises(RuntimeError, match="install failed"):
-        mod.pysph_python(tmp_path / "env", run=FakeRun(fail="install"))
+        script.pysph_python(tmp_path / "env", run=FakeRun(fail="install"))
 
 
-def test_python_and_venv_together_are_refused(mod, tmp_path):
+def test_python_and_venv_together_are_refused(script, tmp_path):
     with pytest.raises(SystemExit):
-        mod.main(["--pysph-python", "/usr/bin/python3", "--pysph-venv", str(tmp_path)])
+        script.main(["--pysph-python", "/usr/bin/python3", "--pysph-venv", str(tmp_path)])
