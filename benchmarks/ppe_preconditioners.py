@@ -23,6 +23,9 @@ repetitions; the fastest repetition counts.  ``setup_s`` = building P + factoris
 (or pyamg's hierarchy); ``per_solve_s`` = solve + setup / ``AMG_REUSE_SOLVES`` (the engine
 keeps an AMG hierarchy for that many solves; a kept IC factor would be kept alike).
 
+The figure (``--figure``, default beside ``--out``; ``--from-csv`` redraws it): time per
+solve against Jacobi's for each case and thread count, the CG iterations on each bar.
+
 Also per case: the mat-vec alone (``matvec_s``), one reading pass over as many bytes
 as the mat-vec's matrix arrays (``stream_s``: the matrix-streaming floor of an iteration
 on this machine at this thread count) and the bare pair loop of isph.bench (``ceiling_s``,
@@ -299,6 +302,53 @@ def run_case(case, n, warm, reps, radii, threads):
     return rows
 
 
+def figure(path, rows):
+    """Per-solve time against Jacobi's (setup share included) for each case and thread
+    count, one bar per preconditioner, its CG iterations on top."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.ticker import FuncFormatter
+
+    def key(r):
+        return r["case"], int(r["N"]), int(r["threads"])
+    groups = list(dict.fromkeys(key(r) for r in rows))
+    # Jacobi, IC(0) by radius, AMG: one colour each throughout
+    variants = sorted({r["variant"] for r in rows},
+                      key=lambda v: (v != "jacobi", v == "amg",
+                                     float(v[5:]) if v.startswith("ic0_r") else 0.0))
+    colour = {v: plt.get_cmap("tab10")(k) for k, v in enumerate(variants)}
+    fig, ax = plt.subplots(figsize=(max(6.0, 1.7 * len(groups)), 4.2))
+    seen = set()
+    for gi, g in enumerate(groups):
+        here = sorted((r for r in rows if key(r) == g), key=lambda r: variants.index(r["variant"]))
+        width = 0.8 / len(here)
+        for k, r in enumerate(here):
+            x = gi - 0.4 + (k + 0.5) * width
+            y = float(r["per_solve_over_jacobi"])
+            v = r["variant"]
+            ax.bar(x, y, width, color=colour[v], label=None if v in seen else v)
+            seen.add(v)
+            ax.text(x, y, f"{int(r['iterations'])}", ha="center", va="bottom", fontsize=7)
+    ax.axhline(1.0, color="k", lw=0.8)
+    ax.set_yscale("log")
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda y, _: f"{y:g}"))
+    ax.yaxis.set_minor_formatter(FuncFormatter(lambda y, _: f"{y:g}"))
+    ax.tick_params(axis="y", which="minor", labelsize=7)
+    ax.set_xticks(range(len(groups)))
+    ax.set_xticklabels([f"{c} N = {n:,}\n{t} thread{'s' if t > 1 else ''}"
+                        for c, n, t in groups], fontsize=8)
+    ax.set_ylabel("time per solve / Jacobi's\n(setup / 5 included)")
+    ax.set_title("PPE preconditioners: CG on one assembled system (on each bar: "
+                 "iterations to 1e-8)", fontsize=10)
+    handles = dict(zip(*ax.get_legend_handles_labels()[::-1]))
+    ax.legend([handles[v] for v in variants], variants, fontsize=8, ncol=len(variants),
+              loc="upper left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def _compile():
     """Compile (or load) the kernels, so that no timing includes it."""
     import scipy.sparse as sp
@@ -330,7 +380,14 @@ def main(argv=None):
     p.add_argument("--warm", type=int, default=3, help="steps before the captured solve")
     p.add_argument("--reps", type=int, default=3)
     p.add_argument("--out", default="results/bench/ppe_preconditioners.csv")
+    p.add_argument("--figure", default=None, help="bar chart (default: --out with .png)")
+    p.add_argument("--from-csv", default=None,
+                   help="draw the figure of an earlier --out instead of running")
     a = p.parse_args(argv)
+    fig_path = a.figure or os.path.splitext(a.out)[0] + ".png"
+    if a.from_csv:
+        figure(fig_path, bench.read_rows(a.from_csv))
+        return 0
     try:
         cases = bench.parse_cases(a.cases, DEFAULT_N)
         radii = parse_radii(a.radii) if a.radii else None
@@ -361,6 +418,7 @@ def main(argv=None):
                       f"{row['setup_s']:.4f} s per solve {row['per_solve_over_jacobi']:.3f}x "
                       f"jacobi", flush=True)
             bench.write_rows(a.out, rows)  # after each case: a killed run keeps what it did
+    figure(fig_path, rows)
     return 0
 
 

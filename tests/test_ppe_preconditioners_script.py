@@ -74,6 +74,7 @@ def test_every_preconditioner_solves_the_same_system(script, tmp_path):
     out = tmp_path / "pc.csv"
     assert script.main(["--cases", "drop2d:400", "--radii", "1.5,7.6", "--reps", "1",
                      "--warm", "2", "--out", str(out)]) == 0
+    assert (tmp_path / "pc.png").stat().st_size > 10_000  # the figure beside --out
     rows = {r["variant"]: r for r in read_rows(out)}
     assert set(rows) >= {"jacobi", "ic0_r1.5", "ic0_r7.6"}
     for name, r in rows.items():
