@@ -136,7 +136,6 @@ class IC0:
         self.lp, self.li, self.lv, self.fixed_pivots = ic0(
             P.indptr.astype(np.int64), P.indices.astype(np.int64),
             np.asarray(P.data, np.float64), self.n)
-        self.nnz = int(self.lp[-1])
 
     def __call__(self, r, out=None):
         if out is None:
@@ -245,16 +244,14 @@ def run_case(case, n, warm, reps, radii, threads):
         v = pre[f"ic0_r{rad:g}"] = setup(rad, IC0)
         v["fixed_pivots"] = v["M"].fixed_pivots
     if pressure.have_pyamg():
-        import pyamg
+        levels = []
 
-        def hierarchy(P):
-            ml = pyamg.smoothed_aggregation_solver(P, symmetry="symmetric",
-                                                   smooth=("jacobi", {"weighting": "local"}))
-            M = pressure.VCycle(ml) if len(ml.levels) > 1 else pressure._PyamgCycle(ml)
-            M.levels = len(ml.levels)
+        def hierarchy(P):  # the engine's AMG preconditioner of P
+            M, n = pressure.aux_cycle(P)
+            levels.append(n)
             return M
-        v = pre["amg"] = setup(pressure.AUX_RADIUS, hierarchy)
-        v["levels"] = v["M"].levels
+        pre["amg"] = setup(pressure.AUX_RADIUS, hierarchy)
+        pre["amg"]["levels"] = levels[-1]
     for v in pre.values():
         r = np.random.default_rng(0).standard_normal(nf)
         z = np.empty(nf)

@@ -538,6 +538,21 @@ class _PyamgCycle:
         return out
 
 
+def aux_cycle(P):
+    """The AMG preconditioner of an auxiliary matrix P (:meth:`PPE.aux_matrix`): one
+    V-cycle of pyamg's smoothed-aggregation hierarchy of P, compiled (:class:`VCycle`;
+    a one-level hierarchy by pyamg's own cycle), and the hierarchy's number of levels.
+    Also benchmarks/ppe_preconditioners.py."""
+    import pyamg
+    # weighting "local": the prolongation smoother's ω from row sums, not from a
+    # spectral-radius estimate started at a random vector (pyamg's default draws from
+    # numpy's global generator: the hierarchy, and so the bits of every solve, would
+    # differ between runs and a resumed run would not be bitwise)
+    ml = pyamg.smoothed_aggregation_solver(P, symmetry="symmetric",
+                                           smooth=("jacobi", {"weighting": "local"}))
+    return (VCycle(ml) if len(ml.levels) > 1 else _PyamgCycle(ml)), len(ml.levels)
+
+
 SERIAL_NNZ = 200_000  # below this many matrix entries a serial solve beats thread wake-ups
 CHUNKS = 4            # accumulation chunks above SERIAL_NNZ (fixed: thread-count independent)
 
@@ -845,16 +860,9 @@ class PPE:
         the particle count changed, or it has served ``AMG_REUSE_SOLVES`` solves.  A kept hierarchy is
         the exact V-cycle of a slightly older (still symmetric positive-definite) matrix,
         so CG stays exact and only its iteration count can grow."""
-        import pyamg
         if (self._vcycle is None or self._vcycle.n != self.nf
                 or self._vcycle_age >= AMG_REUSE_SOLVES):
-            # weighting "local": the prolongation smoother's ω from row sums, not from a
-            # spectral-radius estimate started at a random vector (pyamg's default draws
-            # from numpy's global generator: the hierarchy, and so the bits of every
-            # solve, would differ between runs and a resumed run would not be bitwise)
-            ml = pyamg.smoothed_aggregation_solver(self.aux_matrix(), symmetry="symmetric",
-                                                   smooth=("jacobi", {"weighting": "local"}))
-            self._vcycle = VCycle(ml) if len(ml.levels) > 1 else _PyamgCycle(ml)
+            self._vcycle, _ = aux_cycle(self.aux_matrix())
             self._vcycle_age = 0
             self.amg_setups += 1
             fresh = True
