@@ -203,14 +203,15 @@ contact_angle:                 # Figs. 7 and 8: sessile drops at angles from Eq.
     mem_mb: 16000
     runtime: 2880
 
-wetting:                       # macroscopic (cap-fit) angle: Eq. 24 vs the calibrated wall
+wetting:                       # macroscopic angle (cap fit; with gravity the Young-Laplace
+                               # profile fit): Eq. 24 vs the calibrated wall
   scene: sessile_drop          # (isph/wetting.py: s_ls/s_ll tabulated at R0/dx = 20;
   length: 1.0                  #  here R0/dx = 10, an independent size)
   metrics: [contact_angle]
   columns:
-    measured: contact_angle.angle_capfit_late_mean
+    measured: contact_angle.angle_macro_late_mean
     reference: contact_angle.angle_expected
-    error: contact_angle.error_capfit_late_deg
+    error: contact_angle.error_macro_late_deg
   target: 3.0                  # degrees (issue 3)
   quick:
     set: {resolution: 10, numerics.t_end: 10.0, output.every: 0.2,
@@ -222,6 +223,9 @@ wetting:                       # macroscopic (cap-fit) angle: Eq. 24 vs the cali
       - {dim: 2, wall.contact_angle_deg: 60}
       - {dim: 2, wall.contact_angle_deg: 90}
       - {dim: 2, wall.contact_angle_deg: 120}
+      # dewetting on the deficit wall, held down by gravity (Bond 0.5, as its table)
+      - {dim: 2, wall.contact_angle_deg: 120, gravity: [0.0, -0.5],
+         numerics.wall_pressure: deficit}
   paper:
     set: {resolution: 40, numerics.t_end: 15.0, output.every: 0.1,
           numerics.pressure_gradient: renormalised}
@@ -232,6 +236,10 @@ wetting:                       # macroscopic (cap-fit) angle: Eq. 24 vs the cali
       - {dim: 2, wall.contact_angle_deg: 60}
       - {dim: 2, wall.contact_angle_deg: 90}
       - {dim: 2, wall.contact_angle_deg: 120}
+      - {dim: 2, wall.contact_angle_deg: 120, gravity: [0.0, -0.5],
+         numerics.wall_pressure: deficit}
+      - {dim: 2, wall.contact_angle_deg: 140, gravity: [0.0, -0.5],
+         numerics.wall_pressure: deficit}
     runtime: 240
 
 capillary_rise:                # Table 1: rise in a 2D slot, theta = 30 deg

@@ -48,7 +48,8 @@ def strength_ratio(cfg):
     if cfg["wall.wetting_model"] == "calibrated":
         from .wetting import ratio_for_angle
         return ratio_for_angle(theta, cfg["dim"], cfg["numerics.h_ratio"],
-                               cfg["numerics.pressure_gradient"], cfg["numerics.wall_pressure"])
+                               cfg["numerics.pressure_gradient"], cfg["numerics.wall_pressure"],
+                               gravity=cfg["gravity"])
     return capillary.solid_strength(1.0, theta)
 
 

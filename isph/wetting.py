@@ -62,6 +62,25 @@ against 2h = 6 Δx), so 3D's 30° needs rows at R₀/Δx ≳ 25, not measured.  
 contact line sinks into the wall lattice's hollows at 0.94 (60°): 84–140 of 1,088
 liquid particles more than Δx/2 below the wall plane at R₀/Δx 8; none at 0.78 (90°).
 
+Dewetting angles need gravity (as in the paper's §3.2) and a wall that holds the drop.
+The mirror wall lets a drop go below s_ls/s_ll ≈ 0.5 (≈ 125°; at ρgR₀²/σ = 0.5 too:
+0.4, 0.3, 0.2 lift off), the deficit wall (``numerics.wall_pressure: deficit``) keeps its
+first row closer (1.0–1.5 Δx) and holds it down to 0.3 with gravity.  Rows measured with
+gravity carry its Bond number ρgR₀²/σ in ``bond``, and their angle is the Young–Laplace
+profile fit's (:func:`isph.measure.contact_angle.contact_angle_gravity_fit`; a circle
+fit reads a 150° drop at Bo 0.5 as 129°).  Deficit wall, 2D, h/Δx 3.75, renormalised
+(R₀/Δx 20, t = 15):
+
+    s_ls/s_ll       0.3*   0.35*  0.4*   0.5    0.6    0.7    0.8    0.9    1.0
+    angle          147.6  137.4  129.6  115.0  103.1   90.1   75.8   60.1   40.8
+
+(* at Bo 0.5.)  The profile fit's angle does not depend on the gravity: 0.5 reads 115.0°
+without it and 115.1° at Bo 0.5, 0.3 147.6° at Bo 0.5 and 146.3° at Bo 1.0, the mirror
+wall's 0.5 124.5° (the table) and 125.0° at Bo 0.5.  Below 0.3 the drop lifts off even
+at Bo 1 (0.28, 0.27, 0.25 at Bo 0.5; 0.25 at Bo 1): its first row jumps from 1.5 Δx to
+2.85 Δx off the wall particles and rests on their pressure.  So 147.6° is the largest
+angle this wall holds; 150° lies outside the table.
+
 Rows are written by
 
     python -m isph.wetting --dim 2 --h-ratio 3.75 --pressure-gradient renormalised \
@@ -71,6 +90,11 @@ Rows are written by
 
     python -m isph.wetting --dim 3 --h-ratio 3 --pressure-gradient renormalised \
         --ratios 0.5,0.6,0.7,0.8,0.85,0.9,0.925,0.95,0.975,1.0 --jobs 2 --write
+
+    python -m isph.wetting --dim 2 --h-ratio 3.75 --wall-pressure deficit \
+        --ratios 0.5,0.6,0.7,0.8,0.9,1.0 --write
+    python -m isph.wetting --dim 2 --h-ratio 3.75 --wall-pressure deficit --bond 0.5 \
+        --ratios 0.25,0.27,0.28,0.3,0.35,0.4 --write
 
 (one sessile run per ratio; 2D ≈ 25 s each on one core at R₀/Δx = 20, ≈ 5 min at 40);
 ``snakemake --cores 2 wetting_calibration`` reruns every row of the shipped table and
@@ -94,7 +118,7 @@ from .config import ConfigError
 TABLE = Path(__file__).with_name("data") / "wetting_calibration.csv"
 KEYS = ("dim", "h_ratio", "pressure_gradient", "wall_pressure")
 FIELDS = KEYS + ("ratio", "angle_capfit", "angle_capfit_sd", "angle_paper", "standoff",
-                 "radius_dx", "t_end", "status", "wall_s")
+                 "radius_dx", "t_end", "status", "wall_s", "bond")
 #: the sessile run of a calibration row (units: R₀ = 1, ρ = σ = 1, μ = 0.05)
 #: wall_width: the wall's extent [R₀], wide enough for the base of a 15° cap (2D: 6.0 R₀)
 RUN = {2: {"radius_dx": 20, "t_end": 15.0, "every": 0.25, "wall_width": 8.0},
@@ -118,9 +142,13 @@ def _check(dim, h_ratio, pressure_gradient, wall_pressure):
 
 
 def read_table(path=TABLE):
-    """Rows of the table as dicts (numbers converted)."""
-    return tables.read_rows(path, FIELDS, text=("pressure_gradient", "wall_pressure", "status"),
+    """Rows of the table as dicts (numbers converted; a row without ``bond``, as written
+    before that column existed, was measured without gravity: bond 0)."""
+    rows = tables.read_rows(path, FIELDS, text=("pressure_gradient", "wall_pressure", "status"),
                             ints=("dim", "radius_dx"))
+    for r in rows:
+        r["bond"] = r["bond"] or 0.0
+    return rows
 
 
 def _same(r, dim, h_ratio, pressure_gradient, wall_pressure):
@@ -150,9 +178,20 @@ def curve(dim, h_ratio, pressure_gradient, wall_pressure, path=TABLE):
     return ratio, c
 
 
-def ratio_for_angle(theta_deg, dim, h_ratio, pressure_gradient, wall_pressure, path=TABLE):
-    """s_ls/s_ll whose relaxed sessile drop meets the wall at θ (circle fit), by linear
-    interpolation in cos θ of the tabulated rows."""
+def _bonds(dim, h_ratio, pressure_gradient, wall_pressure, path):
+    rows = [r for r in read_table(path) if _same(r, dim, h_ratio, pressure_gradient,
+                                                  wall_pressure)
+            and r["status"] == "ok" and r["angle_capfit"] is not None]
+    return np.array([r["bond"] for r in sorted(rows, key=lambda r: r["ratio"])])
+
+
+def ratio_for_angle(theta_deg, dim, h_ratio, pressure_gradient, wall_pressure, path=TABLE,
+                    gravity=None):
+    """s_ls/s_ll whose relaxed sessile drop meets the wall at θ (its macroscopic angle:
+    circle fit, or the Young–Laplace fit for rows measured under gravity), by linear
+    interpolation in cos θ of the tabulated rows.  ``gravity`` (the run's vector, if
+    given): an angle whose rows needed gravity to keep the drop on the wall (``bond`` >
+    0) is refused for a run without any."""
     if not (isinstance(theta_deg, (int, float)) and math.isfinite(theta_deg)
             and 0.0 < theta_deg < 180.0):
         raise ValueError(f"contact angle must be in (0, 180) degrees, got {theta_deg!r}")
@@ -170,15 +209,33 @@ def ratio_for_angle(theta_deg, dim, h_ratio, pressure_gradient, wall_pressure, p
             f"range {lo:.1f}°–{hi:.1f}° (strength ratios {ratio[0]:g}–{ratio[-1]:g}) for "
             f"dim={dim}, h/Δx={h_ratio}, {pressure_gradient}, {wall_pressure}; extend the "
             "table with `python -m isph.wetting ... --ratios ...` or use wetting_model: eq24")
+    if gravity is not None and not np.any(np.asarray(gravity, dtype=float)):
+        k = int(np.clip(np.searchsorted(c, want), 1, len(c) - 1))
+        bond = _bonds(dim, h_ratio, pressure_gradient, wall_pressure, path)[k - 1:k + 1]
+        if np.any(bond > 0):
+            raise WettingCalibrationMissing(
+                f"config key 'gravity': {theta_deg}° on the {wall_pressure} wall is calibrated "
+                f"with gravity (Bond number rho g R0^2/sigma = {bond.max():g}): without it "
+                "the drop leaves the wall; set gravity into the wall (e.g. gravity: [0, "
+                f"-{bond.max():g}] for the sessile scene's rho = sigma = R0 = 1)")
     return float(np.interp(want, c, ratio))
 
 
+def _check_bond(bond):
+    if not (isinstance(bond, (int, float)) and math.isfinite(bond) and 0.0 <= bond <= 2.0):
+        raise ValueError(f"bond (ρ g R₀²/σ) must be a number in [0, 2], got {bond!r}")
+    return float(bond)
+
+
 def sessile_config(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx=None,
-                   t_end=None, overrides=None):
+                   t_end=None, overrides=None, bond=0.0):
     """The calibration's sessile run as a resolved Config (``overrides``: dotted keys set
-    on top, e.g. another ``wall.adhesion``; benchmarks/sessile_adhesion.py)."""
+    on top, e.g. another ``wall.adhesion``; benchmarks/sessile_adhesion.py).  ``bond``:
+    the Bond number ρgR₀²/σ of a gravity into the wall (0: none), for ratios whose drop
+    leaves the wall without it."""
     from . import config as _config
     _check(dim, h_ratio, pressure_gradient, wall_pressure)
+    bond = _check_bond(bond)
     d = RUN[dim]
     n = int(radius_dx if radius_dx is not None else d["radius_dx"])
     raw = {"scene": "sessile_drop", "dim": dim,
@@ -189,20 +246,26 @@ def sessile_config(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius
            "fluid": {"rho": 1.0, "sigma": 1.0, "mu": 0.05},
            "wall": {"strength_ratio": float(ratio)},
            "output": {"every": d["every"], "progress": False}}
+    if bond:
+        raw["gravity"] = [0.0] * (dim - 1) + [-bond]  # R₀ = ρ = σ = 1: g = Bo
     return _config.resolve(raw, overrides)
 
 
 def measure_row(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx=None,
-                t_end=None, overrides=None):
-    """Run one calibration drop; the table row (status 'ok', or why not).  ``overrides``:
-    as for :func:`sessile_config`."""
+                t_end=None, overrides=None, bond=0.0):
+    """Run one calibration drop; the table row (status 'ok', or why not).  ``overrides``,
+    ``bond``: as for :func:`sessile_config`.  With gravity the row's macroscopic angle
+    (``angle_capfit``) is the Young–Laplace profile fit's
+    (:func:`isph.measure.contact_angle.contact_angle_gravity_fit`), not the circle's."""
     from .measure.capillary import measure_contact_angle
     from .run import run
     cfg = sessile_config(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx, t_end,
-                         overrides)
+                         overrides, bond)
+    angle = "angle_gravity_fit" if bond else "angle_capfit"
     row = {"dim": dim, "h_ratio": float(h_ratio), "pressure_gradient": pressure_gradient,
            "wall_pressure": wall_pressure, "ratio": float(ratio),
-           "radius_dx": int(round(1.0 / cfg["numerics.dx"])), "t_end": cfg["numerics.t_end"]}
+           "radius_dx": int(round(1.0 / cfg["numerics.dx"])), "t_end": cfg["numerics.t_end"],
+           "bond": float(bond)}
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "sessile.h5")
         t0 = time.perf_counter()
@@ -211,12 +274,12 @@ def measure_row(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx
         m = measure_contact_angle(out) if status == "ok" else {}
     if status != "ok":
         row["status"] = status
-    elif m.get("detached") or m.get("angle_capfit_late_mean") is None:
+    elif m.get("detached") or m.get(f"{angle}_late_mean") is None:
         row["status"] = "detached" if m.get("detached") else "no_angle"
     else:
         row["status"] = "ok"
-    row["angle_capfit"] = m.get("angle_capfit_late_mean")
-    row["angle_capfit_sd"] = m.get("angle_capfit_late_std")
+    row["angle_capfit"] = m.get(f"{angle}_late_mean")
+    row["angle_capfit_sd"] = m.get(f"{angle}_late_std")
     row["angle_paper"] = m.get("angle_paper_late_mean")
     row["standoff"] = m.get("wall_standoff")
     return row
@@ -255,6 +318,9 @@ def main(argv=None):
     ap.add_argument("--ratios", required=True, help="comma-separated s_ls/s_ll values")
     ap.add_argument("--radius-dx", type=int, default=None, help="R₀/Δx of the drop")
     ap.add_argument("--t-end", type=float, default=None)
+    ap.add_argument("--bond", type=float, default=0.0,
+                    help="Bond number ρgR₀²/σ of a gravity into the wall (default 0: none); "
+                         "the angle is then the Young–Laplace profile fit's")
     ap.add_argument("--jobs", type=int, default=1, help="runs at once (one thread each)")
     ap.add_argument("--write", action="store_true", help="write the rows into the table")
     ap.add_argument("--table", default=str(TABLE), help="table path (default: %(default)s)")
@@ -262,8 +328,12 @@ def main(argv=None):
     ratios = [float(s) for s in a.ratios.split(",") if s.strip()]
     if not ratios or any(not (0 < r <= 2) for r in ratios):
         ap.error("--ratios: values in (0, 2] needed")
-    jobs = [(a.dim, a.h_ratio, a.pressure_gradient, a.wall_pressure, r, a.radius_dx, a.t_end)
-            for r in ratios]
+    try:
+        _check_bond(a.bond)
+    except ValueError as e:
+        ap.error(f"--bond: {e}")
+    jobs = [(a.dim, a.h_ratio, a.pressure_gradient, a.wall_pressure, r, a.radius_dx, a.t_end,
+             None, a.bond) for r in ratios]
     def collect(results):
         rows = []
         for row in results:

@@ -216,6 +216,27 @@ def test_calibrated_wetting_has_no_contact_angle_hysteresis(tmp_path, theta0):
     assert abs(r["angle_capfit_late_mean"] - 60.0) < 3.0
 
 
+def test_calibrated_dewetting_angle_under_gravity(tmp_path):
+    """Dewetting on the deficit wall: the table's rows above 115° were measured at
+    ρgR₀²/σ = 0.5 (without gravity those drops leave the wall) and their angle is the
+    Young–Laplace profile fit's.  At R₀/Δx = 10, half the calibration's size, the 120°
+    drop (s_ls/s_ll 0.46) reads 117.1 ± 1.3° by that fit (late mean ± sd, t = 7.5–10,
+    ≈ 10 s), where the circle fit reads 104.6°: gravity flattens it; the 3° target is the
+    issue's.  Without gravity the same request is a configuration error."""
+    raw = {"scene": "sessile_drop", "gravity": [0.0, -0.5],
+           "wall": {"contact_angle_deg": 120.0, "wetting_model": "calibrated"}}
+    over = {"numerics.dx": 0.1, "numerics.t_end": 10.0, "output.every": 0.2,
+            "numerics.pressure_gradient": "renormalised", "numerics.wall_pressure": "deficit"}
+    p = _run(tmp_path, "dewet120", raw, **over)
+    r = METRICS["contact_angle"](p)
+    assert not r["detached"]
+    assert abs(r["angle_macro_late_mean"] - 120.0) < 3.0
+    assert r["angle_macro_late_mean"] == r["angle_gravity_fit_late_mean"]
+    assert r["angle_capfit_late_mean"] < 120.0 - 9.0
+    with pytest.raises(config.ConfigError, match="'gravity'"):
+        _run(tmp_path, "dewet120_nog", dict(raw, gravity=[0.0, 0.0]), **over)
+
+
 # 3D: the table's rows are hemispheres at R₀/Δx = 10 (h/Δx 3, t = 8, wall 5 R₀); here at
 # R₀/Δx = 8 (1,088 particles, ≈ 20 s each).  Eq. 24 at this size: 60° reads 94.6° (cap fit).
 

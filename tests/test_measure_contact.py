@@ -220,3 +220,90 @@ def test_bad_input_names_the_argument():
         contact_angle_capfit(x, WALL, 1.0, 2.0, surface=np.ones(3, bool))
     with pytest.raises(ValueError, match="touch"):
         contact_angle_paper(x + [0, 5.0], WALL, 1.0, 2.0)  # drop floating above the wall
+
+
+# ------------------------------------------------------------ drops under gravity
+def lattice_profile(theta_deg, dim, bond, dx, wall=WALL, shift=0.013):
+    """Cell-centred lattice inside the Young–Laplace outline of a sessile drop of the
+    θ = 90° cap's area / volume for R = 1 (ρ = σ = 1, g = Bo), axis at x = ``shift``."""
+    from matplotlib.path import Path
+    from scipy.optimize import brentq
+    from isph.measure.contact_angle import sessile_profile
+    lc = np.inf if bond == 0 else 1.0 / np.sqrt(bond)
+    want = np.pi / 2 if dim == 2 else 2 * np.pi / 3
+
+    def size(k0):
+        r, y, _ = sessile_profile(theta_deg, k0, lc, dim)
+        rm, dy = 0.5 * (r[1:] + r[:-1]), -np.diff(y)
+        return (2 * np.sum(rm * dy) if dim == 2 else np.sum(np.pi * rm ** 2 * dy)) - want
+    r, y, _ = sessile_profile(theta_deg, brentq(size, 0.1, 20.0), lc, dim)
+    g = np.arange(-3.0, 3.0, dx) + 0.5 * dx
+    gz = np.arange(0.0, 3.0, dx) + 0.5 * dx
+    p = np.stack(np.meshgrid(*([g] * (dim - 1) + [gz]), indexing="ij"), -1).reshape(-1, dim)
+    p[:, 0] += shift
+    rad = np.linalg.norm(p[:, :-1] - np.r_[shift, np.zeros(dim - 2)], axis=1)
+    outline = Path(np.r_[np.c_[r, y], np.c_[-r[::-1], y[::-1]]])
+    p = p[outline.contains_points(np.c_[rad, p[:, -1]])]
+    p[:, -1] += wall
+    return p
+
+
+def test_sessile_profile_without_gravity_is_the_cap():
+    from isph.measure.contact_angle import sessile_profile
+    for dim, k0 in ((2, 1 / 0.8), (3, 2 / 0.8)):
+        for theta in (30.0, 90.0, 150.0):
+            r, y, psi = sessile_profile(theta, k0, np.inf, dim)
+            R = 0.8
+            zc = -R * np.cos(np.radians(theta))      # centre height above the wall
+            assert np.allclose(np.hypot(r, y - zc), R, atol=1e-7)
+            assert psi[-1] == pytest.approx(np.radians(theta), abs=1e-9)
+            assert y[-1] == pytest.approx(0.0, abs=1e-12)
+
+
+@pytest.mark.parametrize("dim,theta,bond,tol", [(2, 150.0, 0.5, 1.0), (2, 120.0, 0.1, 1.0),
+                                                (2, 60.0, 0.5, 1.0), (3, 150.0, 0.5, 2.5),
+                                                (3, 60.0, 0.5, 1.0)])
+def test_gravity_fit_reads_the_angle_the_cap_fit_misses(dim, theta, bond, tol):
+    """Lattice-filled Young–Laplace drops (R₀/Δx 20 in 2D, 10 in 3D): the profile fit
+    reads θ within ``tol`` (the lattice staircase: ≈ 0.5° / 2° measured), the circle fit
+    is several degrees off (under gravity the drop is no cap)."""
+    from isph.measure.contact_angle import contact_angle_gravity_fit
+    dx = 0.05 if dim == 2 else 0.1
+    p = lattice_profile(theta, dim, bond, dx)
+    gf = contact_angle_gravity_fit(p, WALL, dx, 3.0 * dx, 1.0 / np.sqrt(bond))
+    cap = contact_angle_capfit(p, WALL, dx, 3.0 * dx)
+    assert gf.angle == pytest.approx(theta, abs=tol)
+    assert abs(cap.angle - theta) > 2.5 * tol
+    assert gf.axis[0] == pytest.approx(0.013, abs=0.1 * dx)
+    assert gf.residual < 0.5 * dx
+
+
+@pytest.mark.parametrize("theta", [60.0, 150.0])
+def test_gravity_fit_without_gravity_equals_the_cap_fit(theta):
+    from isph.measure.contact_angle import contact_angle_gravity_fit
+    p = lattice_profile(theta, 2, 0.0, 0.05)
+    gf = contact_angle_gravity_fit(p, WALL, 0.05, 0.15, np.inf)
+    cap = contact_angle_capfit(p, WALL, 0.05, 0.15)
+    assert gf.angle == pytest.approx(cap.angle, abs=0.3)
+
+
+def test_gravity_fit_bad_input():
+    from isph.measure.contact_angle import contact_angle_gravity_fit, sessile_profile
+    p = lattice_profile(90.0, 2, 0.1, 0.05)
+    for lc in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match="capillary_length"):
+            contact_angle_gravity_fit(p, WALL, 0.05, 0.15, lc)
+    with pytest.raises(ValueError, match="theta_deg"):
+        sessile_profile(200.0, 1.0, 1.0, 2)
+    with pytest.raises(ValueError, match="apex_curvature"):
+        sessile_profile(90.0, -1.0, 1.0, 2)
+
+
+def test_capillary_length_of_a_config():
+    from isph.measure.capillary import capillary_length
+    cfg = {"gravity": [0.0, -0.5], "fluid.sigma": 2.0, "fluid.rho": 1.0}
+    assert capillary_length(cfg) == pytest.approx(2.0)
+    assert capillary_length(dict(cfg, gravity=[0.0, 0.0, 0.0])) == np.inf
+    for g in ([0.1, -0.5], [0.0, 0.5]):
+        with pytest.raises(ValueError, match="gravity"):
+            capillary_length(dict(cfg, gravity=g))

@@ -127,3 +127,46 @@ def test_film_scene_rejects_a_film_without_bulk():
         cfg = config.resolve({"scene": "sessile_drop",
                               "geometry": {"shape": "film", "radius": 0.3}})
         get_scene("sessile_drop").build(cfg, derive(cfg))
+
+
+def test_rows_without_a_bond_column_read_as_no_gravity(tmp_path):
+    p = tmp_path / "old.csv"
+    p.write_text("dim,h_ratio,pressure_gradient,wall_pressure,ratio,angle_capfit,"
+                 "angle_capfit_sd,angle_paper,standoff,radius_dx,t_end,status,wall_s\n"
+                 "2,3.75,renormalised,mirror,0.5,124.5,0.5,,2.1,20,15,ok,25\n")
+    (row,) = wetting.read_table(p)
+    assert row["bond"] == 0.0 and row["angle_capfit"] == 124.5
+
+
+def test_calibration_run_with_gravity_into_the_wall():
+    cfg = wetting.sessile_config(2, 3.75, "renormalised", "mirror", 0.3, bond=0.5)
+    assert list(cfg["gravity"]) == [0.0, -0.5]
+    assert cfg["fluid.rho"] == 1.0 and cfg["fluid.sigma"] == 1.0  # g = Bo for R₀ = 1
+    cfg3 = wetting.sessile_config(3, 3.0, "renormalised", "mirror", 0.6, bond=0.1)
+    assert list(cfg3["gravity"]) == [0.0, 0.0, -0.1]
+    assert list(wetting.sessile_config(2, 3.75, "renormalised", "mirror", 0.6)["gravity"]) \
+        == [0.0, 0.0]
+    for bad in (-0.1, float("nan"), 5.0, "0.5"):
+        with pytest.raises(ValueError, match="bond"):
+            wetting.sessile_config(2, 3.75, "renormalised", "mirror", 0.3, bond=bad)
+    with pytest.raises(SystemExit):
+        wetting.main(["--ratios", "0.3", "--bond", "-1"])
+
+
+def test_angle_calibrated_under_gravity_needs_gravity(tmp_path):
+    rows = [dict(KEY, ratio=r, angle_capfit=a, angle_capfit_sd=0.5, angle_paper=None,
+                 standoff=1.2, radius_dx=20, t_end=15.0, status="ok", wall_s=1.0, bond=b)
+            for r, a, b in [(0.3, 147.0, 0.5), (0.4, 130.0, 0.5), (0.5, 115.0, 0.0),
+                            (0.7, 90.0, 0.0)]]
+    p = tmp_path / "wet.csv"
+    wetting.write_rows(rows, p)
+    # between gravity rows, or a gravity row and a plain one: refused without gravity
+    for theta in (140.0, 120.0):
+        with pytest.raises(wetting.WettingCalibrationMissing, match="'gravity'"):
+            wetting.ratio_for_angle(theta, **KEY, path=p, gravity=[0.0, 0.0])
+        r = wetting.ratio_for_angle(theta, **KEY, path=p, gravity=[0.0, -0.5])
+        assert 0.3 < r < 0.5
+    # plain rows only: no gravity needed; no gravity given: no check
+    assert wetting.ratio_for_angle(100.0, **KEY, path=p, gravity=[0.0, 0.0]) > 0.5
+    assert wetting.ratio_for_angle(140.0, **KEY, path=p) == pytest.approx(
+        wetting.ratio_for_angle(140.0, **KEY, path=p, gravity=[0.0, -0.5]))

@@ -13,13 +13,18 @@
 #   deg for 30/60/90 at R0/dx 20, renormalised).  Tabulated: 2D, renormalised, mirror
 #   wall, h/dx 3, 3.5, 3.75, theta 20-124 deg (h/dx 3: 27-124); 3D h/dx 3, 45-115 deg
 #   (--set dim=3 --set numerics.h_ratio=3 --set numerics.dx=0.125), e.g.
-#   --set numerics.pressure_gradient=renormalised --set wall.wetting_model=calibrated
+#   --set numerics.pressure_gradient=renormalised --set wall.wetting_model=calibrated;
+#   2D deficit wall (--set numerics.wall_pressure=deficit), h/dx 3.75, 41-148 deg, above
+#   115 deg measured with gravity (Bond 0.5) and refused without it, e.g.
+#   --set wall.contact_angle_deg=140 --set 'gravity=[0, -0.5]'; no wall holds 150 deg
+#   (isph/wetting.py).  Under gravity `isph measure contact_angle` adds the Young-Laplace
+#   profile fit (angle_gravity_fit; angle_macro = it, or the cap fit without gravity).
 # geometry.shape: cap (default) or film (a flat periodic layer of thickness radius).
 #   Paper's set: 30, 60, 90, 150.  For theta > 90 add gravity to keep the drop down, e.g.
 #   --set wall.contact_angle_deg=150 --set 'gravity=[0, -0.1]'  (Bond rho g R0^2/sigma = 0.1)
-#   (measured at this resolution: at 150 deg the drop jumps off with Bo = 0.1, and with
-#   Bo = 1 it comes back but rests ~3 dx above the wall on the wall particles' pressure:
-#   `isph measure contact_angle` then reports detached: true and no angle)
+#   (measured at this resolution with Eq. 24: at 150 deg the drop jumps off with Bo = 0.1,
+#   and with Bo = 1 it comes back but rests ~3 dx above the wall on the wall particles'
+#   pressure: `isph measure contact_angle` then reports detached: true and no angle)
 #
 # Reference: apparent angle = theta (Eq. 24).
 # Measure: isph measure contact_angle FILE --json

@@ -241,8 +241,22 @@ def measure_fluctuation(path, max_frames=200):
 
 
 # ------------------------------------------------------------------------- contact angle
-def _angles(fr, der, wall_level):
-    """(paper angle, cap-fit angle, particles below the wall, wall gap) of one frame.
+def capillary_length(cfg):
+    """√(σ/(ρ g)) [m] of a sessile scene's gravity, g its component into the wall (−z);
+    inf without gravity.  Gravity with a component along the wall is refused (the drop
+    is then not at rest on it)."""
+    g = np.asarray(cfg["gravity"], dtype=float)
+    if np.any(g[:-1] != 0.0) or g[-1] > 0.0:
+        raise ValueError(f"config key 'gravity' = {list(g)}: a sessile drop's angle needs "
+                         "gravity along -z, into the wall, or none")
+    if g[-1] == 0.0:
+        return math.inf
+    return math.sqrt(float(cfg["fluid.sigma"]) / (float(cfg["fluid.rho"]) * -g[-1]))
+
+
+def _angles(fr, der, wall_level, lc=math.inf):
+    """(paper angle, cap-fit angle, particles below the wall, wall gap, gravity-fit angle)
+    of one frame (the last None without gravity, ``lc`` = inf).
 
     The wall row that locates the contact point is the liquid within
     max(1, gap/Δx + 1/2)·Δx of the wall, gap = lowest liquid centre − Δx/2: the pressure
@@ -252,7 +266,7 @@ def _angles(fr, der, wall_level):
     x = x[~below]
     gap = float(x[:, -1].min() - wall_level - 0.5 * der.dx)
     if gap > der.dx:  # lowest row more than 1.5 Δx up: the drop has left the wall
-        return None, None, int(np.count_nonzero(below)), gap
+        return None, None, int(np.count_nonzero(below)), gap, None
     band = max(1.0, gap / der.dx + 0.5 + 1e-6)
     surf = _ca.surface_particles(x, der.dx, der.h, wall_level=wall_level)
     try:
@@ -264,7 +278,14 @@ def _angles(fr, der, wall_level):
         cap = _ca.contact_angle_capfit(x, wall_level, der.dx, der.h, surface=surf).angle
     except ValueError:
         cap = None
-    return paper, cap, int(np.count_nonzero(below)), gap
+    grav = None
+    if cap is not None and math.isfinite(lc):
+        try:
+            grav = _ca.contact_angle_gravity_fit(x, wall_level, der.dx, der.h, lc,
+                                                 surface=surf).angle
+        except ValueError:
+            grav = None
+    return paper, cap, int(np.count_nonzero(below)), gap, grav
 
 
 def wall_standoff(fr, dx, band=3.0):
@@ -315,6 +336,16 @@ def measure_contact_angle(path, max_frames=40):
         the lattice; > 0 when the drop is held off the wall or lifts off)
     detached : the last frame's lowest liquid row is more than 1.5Δx above the wall (the
         drop left it; its angles are None)
+    capillary_length : √(σ/(ρ g)) [m] of the run's gravity (None without gravity)
+    angle_gravity_fit, angle_gravity_fit_late_mean, angle_gravity_fit_late_std,
+    angles_gravity_fit : with gravity only (None otherwise): the angle of the
+        Young–Laplace profile fitted to the outline
+        (:func:`isph.measure.contact_angle.contact_angle_gravity_fit`) — under gravity
+        the drop is no cap, and the cap fit reads low for θ > 90° (150° at Bo 0.5: 129°)
+    error_gravity_fit_late_deg : angle_gravity_fit_late_mean − angle_expected [deg]
+    angle_macro_late_mean, angle_macro_late_std, error_macro_late_deg : the macroscopic
+        angle — the gravity fit's with gravity, the cap fit's without (what
+        ``wall.wetting_model: calibrated`` is built to give)
     wall_standoff : median distance from the liquid's first row to the wall particles
         it rests on, late frames [Δx] (1 on the lattice; :func:`wall_standoff`).  The
         wall carries the liquid's full PPE pressure (≈ −P_v) but only s_ls of its
@@ -327,21 +358,24 @@ def measure_contact_angle(path, max_frames=40):
     # with wall.strength_ratio set, s_ls does not come from θ: nothing to compare with
     expected = (float(cfg["wall.contact_angle_deg"]) if cfg["wall.strength_ratio"] is None
                 else None)
+    lc = capillary_length(cfg)
     series = _subsample(frames, max_frames)
-    ts, ap, ac, nb, gaps = [], [], [], [], []
+    ts, ap, ac, nb, gaps, ag = [], [], [], [], [], []
     for fr in series:
-        p, c, b, g = _angles(fr, der, wall_level)
+        p, c, b, g, gf = _angles(fr, der, wall_level, lc)
         ts.append(fr.t)
         ap.append(p)
         ac.append(c)
         nb.append(b)
         gaps.append(g)
+        ag.append(gf)
     p_last, c_last = ap[-1], ac[-1]
     t_last = frames[-1].t
     stand = [wall_standoff(fr, der.dx) for fr in series if fr.t >= LATE_FRACTION * t_last]
     stand = np.array([v for v in stand if v is not None])
     late_p = np.array([v for t, v in zip(ts, ap) if v is not None and t >= LATE_FRACTION * t_last])
     late_c = np.array([v for t, v in zip(ts, ac) if v is not None and t >= LATE_FRACTION * t_last])
+    late_g = np.array([v for t, v in zip(ts, ag) if v is not None and t >= LATE_FRACTION * t_last])
 
     def stat(a, f):
         return _num(f(a)) if a.size else None
@@ -358,9 +392,19 @@ def measure_contact_angle(path, max_frames=40):
            "angles_capfit": [_num(v) for v in ac], "n_below_wall": nb[-1],
            "n_below_wall_max": max(nb), "wall_gap": gaps[-1],
            "detached": bool(gaps[-1] > der.dx),
-           "wall_standoff": _num(np.mean(stand)) if stand.size else None}
+           "wall_standoff": _num(np.mean(stand)) if stand.size else None,
+           "capillary_length": _num(lc) if math.isfinite(lc) else None,
+           "angle_gravity_fit": _num(ag[-1]),
+           "angle_gravity_fit_late_mean": stat(late_g, np.mean),
+           "angle_gravity_fit_late_std": stat(late_g, np.std),
+           "angles_gravity_fit": [_num(v) for v in ag]}
     out["error_late_deg"] = error(out["angle_paper_late_mean"])
     out["error_capfit_late_deg"] = error(out["angle_capfit_late_mean"])
+    out["error_gravity_fit_late_deg"] = error(out["angle_gravity_fit_late_mean"])
+    macro = "angle_gravity_fit" if math.isfinite(lc) else "angle_capfit"
+    out["angle_macro_late_mean"] = out[f"{macro}_late_mean"]
+    out["angle_macro_late_std"] = out[f"{macro}_late_std"]
+    out["error_macro_late_deg"] = error(out["angle_macro_late_mean"])
     out.update(measure_status(path))
     return out
 

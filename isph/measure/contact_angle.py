@@ -9,6 +9,10 @@ on a flat wall at height ``wall_level`` (the last coordinate is vertical):
 * :func:`contact_angle_capfit` — a circle (2D) / sphere (3D) fitted to the free surface
   above 2Δx over the wall, θ from the cap geometry.  Global: it assumes the drop is a
   spherical cap (Bond number ≪ 1, at rest).
+* :func:`contact_angle_gravity_fit` — for a drop under gravity: the Young–Laplace
+  outline (:func:`sessile_profile`, planar in 2D, axisymmetric in 3D) fitted to the same
+  free-surface particles.  Global like the cap fit, without its Bond-number error (a
+  150° drop at ρgR₀²/σ = 0.5: cap fit 129°).
 
 Only liquid particles are passed in.  For the contact angle the kernel sum of a lattice
 wall filling the half-space below ``wall_level`` is added (:func:`wall_kernel_sum`), as if
@@ -341,3 +345,141 @@ def contact_angle_capfit(x_liquid, wall_level, dx, h, *, min_height=2.0, thresho
     R = R + surface_offset * dx
     cos_t = np.clip(-(c[-1] - wall) / R, -1.0, 1.0)
     return CapFit(float(np.degrees(np.arccos(cos_t))), c, R, rms, int(np.count_nonzero(use)))
+
+
+# --------------------------------------------------------------------------------------
+# sessile drop under gravity: Young–Laplace profile fit
+# --------------------------------------------------------------------------------------
+def sessile_profile(theta_deg, apex_curvature, capillary_length, dim, n=2000):
+    """Young–Laplace outline of a sessile drop under gravity, from its apex down to the
+    contact line, where the tangent has turned by θ.
+
+    Arc length s from the apex, tangent angle ψ from the horizontal, horizontal distance
+    r from the axis, depth ζ below the apex; the pressure jump grows with depth, so the
+    curvature is K₀ + ζ/l_c² (K₀ = ``apex_curvature``, the sum of the principal
+    curvatures at the apex: 1/R of a circle in 2D, 2/R of a sphere in 3D;
+    l_c = √(σ/(ρg)) = ``capillary_length``, ``inf`` without gravity):
+
+        2D (planar):          dψ/ds = K₀ + ζ/l_c²
+        3D (axisymmetric):    dψ/ds = K₀ + ζ/l_c² − sin ψ / r      (Bashforth–Adams)
+        dr/ds = cos ψ,  dζ/ds = sin ψ.
+
+    Returns (r, y, psi): ``n`` points of the outline with y the height above the contact
+    line (the wall), from the apex (r = 0, y = H) to the contact line (y = 0, ψ = θ).
+    Units: those of the arguments ([m], [1/m]); θ in degrees, 0 < θ < 180.
+    """
+    from scipy.integrate import solve_ivp
+    th = float(theta_deg)
+    if not 0.0 < th < 180.0:
+        raise ValueError(f"theta_deg must lie in (0, 180), got {theta_deg!r}")
+    k0 = float(_check_positive(apex_curvature, "apex_curvature"))
+    lc = float(capillary_length)
+    if not lc > 0:
+        raise ValueError(f"capillary_length must be positive (inf: no gravity), got {lc!r}")
+    if dim not in (2, 3):
+        raise ValueError(f"dim must be 2 or 3, got {dim!r}")
+    inv_lc2 = 0.0 if np.isinf(lc) else 1.0 / (lc * lc)
+    target = np.radians(th)
+
+    def rhs(s, y):
+        r, zeta, psi = y
+        k = k0 + zeta * inv_lc2
+        if dim == 3:  # at the apex sin ψ / r → dψ/ds: both curvatures k/2
+            k = k - np.sin(psi) / r if r > 1e-12 / k0 else 0.5 * k
+        return [np.cos(psi), np.sin(psi), k]
+
+    def reached(s, y):
+        return y[2] - target
+    reached.terminal = True
+    reached.direction = 1
+    s_max = 4.0 * np.pi / k0 * (dim - 1)  # ψ' ≥ K₀/(d−1) along a sessile outline
+    sol = solve_ivp(rhs, (0.0, s_max), [0.0, 0.0, 0.0], events=reached, dense_output=True,
+                    rtol=1e-10, atol=1e-12 / k0)
+    if sol.status != 1:
+        raise ValueError(f"the profile did not turn to θ = {th}° within s = {s_max:.3g} "
+                         f"(apex curvature {k0:.4g}, capillary length {lc:.4g})")
+    s = np.linspace(0.0, sol.t_events[0][0], int(n))
+    r, zeta, psi = sol.sol(s)
+    r[0] = 0.0
+    return r, zeta[-1] - zeta, psi
+
+
+@dataclass(frozen=True)
+class GravityFit:
+    """Contact angle from a Young–Laplace profile fitted to a drop under gravity.
+
+    angle [deg]; apex_curvature [1/m] (K₀ of :func:`sessile_profile`); height [m] of the
+    outline above the wall; axis (d − 1,) [m], the fitted horizontal position of the
+    drop's axis; residual [m], RMS distance of the fitted particles from the profile
+    (offset inwards by the surface offset); n_used: particles fitted.
+    """
+
+    angle: float
+    apex_curvature: float
+    height: float
+    axis: np.ndarray
+    residual: float
+    n_used: int
+
+
+def contact_angle_gravity_fit(x_liquid, wall_level, dx, h, capillary_length, *,
+                              min_height=2.0, threshold=None, surface_offset=0.5,
+                              surface=None):
+    """Contact angle of a sessile drop under gravity from its whole outline [degrees].
+
+    Under gravity a drop is not a cap: at a Bond number ρgR₀²/σ = 0.5 a 150° drop's
+    circle fit reads 129°.  This fits the Young–Laplace profile
+    (:func:`sessile_profile`, gravity along −z, into the wall) instead: the same
+    free-surface particles as :func:`contact_angle_capfit` (above ``min_height``·Δx),
+    compared with the outline shifted ``surface_offset``·Δx inwards along its normal;
+    θ, the apex curvature K₀ and the axis position are fitted (least squares on the
+    particles' distances from the shifted outline), starting from the cap fit.  The
+    outline meets the wall (y = 0) at the contact line; the drop's volume is not used.
+    With ``capillary_length`` = inf (no gravity) the profile is a circle and the fit
+    gives the cap fit's angle.
+
+    ``capillary_length`` = √(σ/(ρ g)) [m], g the gravity component into the wall.
+    Returns :class:`GravityFit`.
+    """
+    from scipy.spatial import cKDTree
+    x, wall, dx, h, z = _check_wall_inputs(x_liquid, wall_level, dx, h)
+    lc = float(capillary_length)
+    if not lc > 0 or np.isnan(lc):
+        raise ValueError(f"capillary_length must be positive (inf: no gravity), got "
+                         f"{capillary_length!r}")
+    min_height = float(_check_finite(min_height, "min_height"))
+    off = float(_check_finite(surface_offset, "surface_offset")) * dx
+    d = x.shape[1]
+    surf = _surface_mask(surface, x, dx, h, threshold, wall)
+    use = surf & (z > min_height * dx)
+    if np.count_nonzero(use) < d + 3:
+        raise ValueError(f"only {np.count_nonzero(use)} free-surface particles above "
+                         f"min_height*dx = {min_height * dx}: cannot fit a profile")
+    cap = contact_angle_capfit(x, wall, dx, h, min_height=min_height,
+                               surface_offset=surface_offset, surface=surf)
+    p = x[use]
+    hp, yp = p[:, :-1], p[:, -1] - wall
+
+    def curve(q):
+        r, y, psi = sessile_profile(q[0], q[1], lc, d, n=1500)
+        return r - off * np.sin(psi), y - off * np.cos(psi)
+
+    def res(q):
+        try:
+            rc, yc = curve(q)
+        except ValueError:
+            return np.full(len(p), 10.0 * dx)
+        rad = np.linalg.norm(hp - q[2:], axis=1)
+        dist, _ = cKDTree(np.column_stack([rc, yc])).query(np.column_stack([rad, yp]))
+        return dist
+
+    k0 = (d - 1) / cap.radius
+    q0 = np.concatenate([[np.clip(cap.angle, 1.0, 179.0), k0], cap.centre[:-1]])
+    lo = np.concatenate([[0.5, 1e-3 * k0], q0[2:] - cap.radius])
+    hi = np.concatenate([[179.5, 1e3 * k0], q0[2:] + cap.radius])
+    fit = _optimize.least_squares(res, q0, bounds=(lo, hi), x_scale=np.concatenate(
+        [[5.0, 0.1 * k0], np.full(d - 1, dx)]), diff_step=1e-4)
+    q = fit.x
+    r, y, _ = sessile_profile(q[0], q[1], lc, d, n=200)
+    rms = float(np.sqrt(np.mean(res(q) ** 2)))
+    return GravityFit(float(q[0]), float(q[1]), float(y[0]), q[2:].copy(), rms, len(p))

@@ -42,7 +42,7 @@ rule fig_wetting:
 #                                              R0/dx 20, 6-7 min at 40; 3D rows ~2 min)
 #
 # Outputs:
-#   results/wetting_calibration/rows/d{dim}_hr{h}_{gradient}_{wall}_r{ratio}_n{R0/dx}_t{t_end}.csv
+#   results/wetting_calibration/rows/d{dim}_hr{h}_{gradient}_{wall}_r{ratio}_n{R0/dx}_t{t_end}_bo{Bond}.csv
 #   results/wetting_calibration/wetting_calibration.csv   the regenerated table
 #   results/wetting_calibration/compare.md                regenerated angle beside the shipped one
 # To ship the regenerated table: cp results/wetting_calibration/wetting_calibration.csv isph/data/
@@ -53,11 +53,11 @@ if str(REPO) not in _wet_sys.path:
 from isph import wetting as _wet  # noqa: E402
 
 WET_ROW = ("results/wetting_calibration/rows/"
-           "d{dim}_hr{h_ratio}_{gradient}_{wall}_r{ratio}_n{radius_dx}_t{t_end}.csv")
+           "d{dim}_hr{h_ratio}_{gradient}_{wall}_r{ratio}_n{radius_dx}_t{t_end}_bo{bond}.csv")
 WET_ROWS = [WET_ROW.format(dim=int(r["dim"]), h_ratio=f"{r['h_ratio']:g}",
                            gradient=r["pressure_gradient"], wall=r["wall_pressure"],
                            ratio=f"{r['ratio']:g}", radius_dx=int(r["radius_dx"]),
-                           t_end=f"{r['t_end']:g}")
+                           t_end=f"{r['t_end']:g}", bond=f"{r['bond']:g}")
             for r in _wet.read_table()]
 
 
@@ -71,10 +71,10 @@ rule wetting_calibration_row:
         WET_ROW,
     log:
         "results/logs/wetting_calibration/"
-        "d{dim}_hr{h_ratio}_{gradient}_{wall}_r{ratio}_n{radius_dx}_t{t_end}.log",
+        "d{dim}_hr{h_ratio}_{gradient}_{wall}_r{ratio}_n{radius_dx}_t{t_end}_bo{bond}.log",
     benchmark:
         ("results/benchmarks/wetting_calibration/"
-         "d{dim}_hr{h_ratio}_{gradient}_{wall}_r{ratio}_n{radius_dx}_t{t_end}.tsv")
+         "d{dim}_hr{h_ratio}_{gradient}_{wall}_r{ratio}_n{radius_dx}_t{t_end}_bo{bond}.tsv")
     wildcard_constraints:
         dim="[23]",
         gradient="symmetric|renormalised",
@@ -83,6 +83,7 @@ rule wetting_calibration_row:
         h_ratio=r"[0-9.]+",
         ratio=r"[0-9.]+",
         t_end=r"[0-9.]+",
+        bond=r"[0-9.]+",
     params:
         py=PY,
     threads: 1
@@ -95,7 +96,7 @@ rule wetting_calibration_row:
         "{params.py} -m isph.wetting --dim {wildcards.dim} --h-ratio {wildcards.h_ratio} "
         "--pressure-gradient {wildcards.gradient} --wall-pressure {wildcards.wall} "
         "--ratios {wildcards.ratio} --radius-dx {wildcards.radius_dx} "
-        "--t-end {wildcards.t_end} --write --table {output} > {log} 2>&1"
+        "--t-end {wildcards.t_end} --bond {wildcards.bond} --write --table {output} > {log} 2>&1"
 
 
 rule wetting_calibration_compare:
