@@ -17,6 +17,7 @@ studies:
   - drop_resolution
   - sigma_scaling
   - drop_3d
+  - drop_convergence
   - contact_angle
   - wetting
   - capillary_rise
@@ -158,13 +159,45 @@ drop_3d:                       # Fig. 2 (3D; its 2D trace is drop_resolution's f
     cases:
       - {resolution: 16, numerics.h_ratio: 2.5}
   paper:
+    # the paper's symmetric pressure force at A/dx 20 (its sigma is ~0.46 of the set one:
+    # period +83 %, README "Status"), and the renormalised one that capillary runs use,
+    # as dx halves (A/dx 20, 30, 40) at the issue's h/dx 3 and the paper's Fig. 2 3.75
+    # (2 cores: ~2 h in all, the A/dx 40 runs 45-50 min each on one core)
     set: {periods: 4, frames_per_period: 100}
     cases:
-      - {resolution: 20, numerics.h_ratio: 3.0}
-      - {resolution: 40, numerics.h_ratio: 3.75}
+      - {resolution: 20, numerics.h_ratio: 3.0, numerics.pressure_gradient: symmetric}
+      - {resolution: 20, numerics.h_ratio: 3.0, numerics.pressure_gradient: renormalised}
+      - {resolution: 30, numerics.h_ratio: 3.0, numerics.pressure_gradient: renormalised}
+      - {resolution: 40, numerics.h_ratio: 3.0, numerics.pressure_gradient: renormalised}
+      - {resolution: 20, numerics.h_ratio: 3.75, numerics.pressure_gradient: renormalised}
+      - {resolution: 30, numerics.h_ratio: 3.75, numerics.pressure_gradient: renormalised}
+      - {resolution: 40, numerics.h_ratio: 3.75, numerics.pressure_gradient: renormalised}
+      # s_ll from sigma/chi, chi the relaxed slab's tension (isph/calibration.py; 3D h/dx 3)
+      - {resolution: 40, numerics.h_ratio: 3.0, numerics.pressure_gradient: renormalised,
+         fluid.sigma_model: slab}
     threads: 16
     mem_mb: 16000
     runtime: 2880
+
+drop_convergence:              # 2D period against A/dx with the renormalised pressure force
+  scene: oscillating_drop      # and the paper's Kirkwood-Buff s_ll at Fig. 4's h/dx 3.75
+  length: 2.0                  # (the capillarity issue's 2D target: 2 % at A/dx 40 and 80)
+  metrics: [oscillation]
+  columns:
+    measured: oscillation.period
+    reference: oscillation.period_exact
+    error: oscillation.period_error
+  target: 0.02
+  set: {numerics.h_ratio: 3.75, numerics.pressure_gradient: renormalised}
+  quick:
+    set: {periods: 3, frames_per_period: 30}
+    grid:
+      resolution: [20, 40]
+  paper:
+    set: {periods: 4, frames_per_period: 60}
+    grid:
+      resolution: [20, 40, 80, 160]
+    runtime: 240
 
 # ------------------------------------------------------------ wetting (§3.2, §3.3)
 contact_angle:                 # Figs. 7 and 8: sessile drops at angles from Eq. 24

@@ -162,6 +162,88 @@ def fig2_radii(df2, rec2, df3=None, rec3=None):
     return fig
 
 
+def fig_period_convergence(df, records=None, target=None):
+    """Period error of the oscillating drop against the resolution A/Δx (log axis), one
+    line per h/Δx, pressure force and σ model (dashed, open: ``fluid.sigma_model: slab``), with the measurement's uncertainty (the
+    ``oscillation.period_err`` of the zero-crossing / FFT estimate) as error bars: (a)
+    against Rayleigh's linear period (Eq. 26 / 27) with the issue's ± ``target`` band,
+    (b) against the nonlinear period of the same ellipse (``isph.drop_reference``), where
+    a converged run should sit.  ``target`` defaults to the capillarity issue's 2 % (2D)
+    / 3 % (3D).  Runs without a period (over-damped, unstable) are left
+    out and named in the title."""
+    d = df.copy()
+    if "numerics.pressure_gradient" not in d:
+        d["numerics.pressure_gradient"] = "symmetric"
+    if "fluid.sigma_model" not in d:
+        d["fluid.sigma_model"] = "kirkwood_buff"
+    d["fluid.sigma_model"] = d["fluid.sigma_model"].fillna("kirkwood_buff")
+    dim = int(d["dim"].iloc[0]) if "dim" in d and len(d) else 2
+    eq = 26 if dim == 2 else 27
+    target = (0.02 if dim == 2 else 0.03) if target is None else float(target)
+    fig, axes = plt.subplots(1, 2, figsize=(7.6, 3.1))
+    err_lin = _floats(d["oscillation.period_error"]) if "oscillation.period_error" in d \
+        else _floats(d["error"])
+    err_nl = (_floats(d["oscillation.period_error_nonlinear"])
+              if "oscillation.period_error_nonlinear" in d else np.full(len(d), np.nan))
+    unc = (_floats(d["oscillation.period_err"]) / _floats(d["oscillation.period_exact"])
+           if {"oscillation.period_err", "oscillation.period_exact"} <= set(d.columns)
+           else np.zeros(len(d)))
+    d = d.assign(_lin=err_lin, _nl=err_nl, _unc=np.nan_to_num(unc))
+    missing = ([f"{r['run']}" + (f" ({r['class']})" if isinstance(r.get("class"), str) else "")
+                for _, r in d[~np.isfinite(d["_lin"])].iterrows()] if "run" in d else [])
+    k = 0
+    for form, marker in (("renormalised", "s"), ("symmetric", "o")):
+        for model, ls in (("kirkwood_buff", "-"), ("slab", "--")):
+            for hr in sorted(d["numerics.h_ratio"].unique()):
+                s = d[(d["numerics.pressure_gradient"] == form) & (d["numerics.h_ratio"] == hr)
+                      & (d["fluid.sigma_model"] == model)
+                      & np.isfinite(d["_lin"])].sort_values("resolution")
+                if s.empty:
+                    continue
+                lab = f"{form}, h/Δx = {_fmt(hr)}" + (", s_ll from σ/χ" if model == "slab" else "")
+                for ax, col in zip(axes, ("_lin", "_nl")):
+                    ax.errorbar(s["resolution"], 100 * s[col], yerr=100 * s["_unc"],
+                                marker=marker, ls=ls, mfc="none" if model == "slab" else None,
+                                color=f"C{k}", capsize=2, label=lab)
+                k += 1
+    # the paper's symmetric force reads tens of per cent off (README "Status"): keep the
+    # axes on the renormalised runs where there are any and name the points off scale
+    ren = d[(d["numerics.pressure_gradient"] == "renormalised") & np.isfinite(d["_lin"])]
+    off = []
+    if not ren.empty:
+        vals = 100 * np.concatenate([ren["_lin"] + ren["_unc"], ren["_lin"] - ren["_unc"],
+                                     ren["_nl"].dropna(), [target, -target]])
+        lo, hi = np.nanmin(vals), np.nanmax(vals)
+        pad = 0.15 * (hi - lo)
+        for ax in axes:
+            ax.set_ylim(lo - pad, hi + pad)
+        rest = d[(d["numerics.pressure_gradient"] != "renormalised") & np.isfinite(d["_lin"])]
+        off = [f"{r['numerics.pressure_gradient']} A/Δx {_fmt(r['resolution'])} h/Δx "
+               f"{_fmt(r['numerics.h_ratio'])}: {100 * r['_lin']:+.0f} %"
+               for _, r in rest.iterrows() if not lo - pad <= 100 * r["_lin"] <= hi + pad]
+    if off:
+        axes[0].text(0.02, 0.02, "off scale: " + "; ".join(off), transform=axes[0].transAxes,
+                     fontsize=6, color="0.3", va="bottom")
+    for ax, ref in zip(axes, (f"Eq. {eq} (linear)", "the nonlinear period")):
+        ax.axhline(0.0, color="k", ls="--", lw=0.8)
+        ax.set_xscale("log")
+        ax.xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        res = sorted(d["resolution"].unique()) if "resolution" in d else []
+        if res:
+            ax.set_xticks(res)
+        ax.set_xlabel("A/Δx")
+        ax.set_ylabel(f"period error vs {ref} [%]")
+    axes[0].axhspan(-100 * target, 100 * target, color="0.85", zorder=0,
+                    label=f"target ±{100 * target:g} %")
+    axes[0].set_title(f"(a) {dim}D drop against Eq. {eq}")
+    axes[1].set_title("(b) against the nonlinear period"
+                      + (f"\nno period: {', '.join(missing)}" if missing else ""))
+    axes[0].legend(fontsize=6.5, loc="best")
+    fig.tight_layout()
+    return fig
+
+
 # ------------------------------------------------------------------------ Fig. 3
 def fig3_sigma(df, records):
     """Fig. 3: σ measured from the period against the pairwise-force strength s, with the

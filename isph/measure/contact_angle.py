@@ -479,6 +479,8 @@ def contact_angle_gravity_fit(x_liquid, wall_level, dx, h, capillary_length, *,
     hi = np.concatenate([[179.5, 1e3 * k0], q0[2:] + cap.radius])
     fit = _optimize.least_squares(res, q0, bounds=(lo, hi), x_scale=np.concatenate(
         [[5.0, 0.1 * k0], np.full(d - 1, dx)]), diff_step=1e-4)
+    if fit.status <= 0:
+        raise ValueError(f"the Young–Laplace fit did not converge: {fit.message}")
     q = fit.x
     r, y, _ = sessile_profile(q[0], q[1], lc, d, n=200)
     rms = float(np.sqrt(np.mean(res(q) ** 2)))

@@ -1,7 +1,7 @@
 # Oscillating drops (paper §3.1): Fig. 2 (2D and 3D radii), Fig. 3 (σ measured from the
 # period vs the force strength s), Fig. 4 (resolution study), Fig. 5 (fluctuation
 # energy, from the Fig. 4 runs).  Runs and tables: runs.smk; config: drop_resolution,
-# sigma_scaling, drop_3d.
+# sigma_scaling, drop_3d, drop_convergence.
 
 # figure -> the studies whose runs it draws (Fig. 2: the 2D trace is the finest
 # drop_resolution run, the 3D one drop_3d's)
@@ -10,6 +10,9 @@ OSCILLATION_FIGURES = {
     "fig3_sigma": ["sigma_scaling"],
     "fig4_resolution": ["drop_resolution"],
     "fig5_fluctuation": ["drop_resolution"],
+    # period error against A/Δx, per h/Δx and pressure force (isph.plots)
+    "drop3d_convergence": ["drop_3d"],
+    "drop2d_convergence": ["drop_convergence"],
 }
 for _fig, _studies in OSCILLATION_FIGURES.items():
     add_outputs(_studies, f"results/figures/{{suite}}/{_fig}.png")

@@ -36,6 +36,7 @@ properties:
   drop_resolution: {$ref: "#/$defs/study"}
   sigma_scaling: {$ref: "#/$defs/study"}
   drop_3d: {$ref: "#/$defs/study"}
+  drop_convergence: {$ref: "#/$defs/study"}
   contact_angle: {$ref: "#/$defs/study"}
   wetting: {$ref: "#/$defs/study"}
   capillary_rise: {$ref: "#/$defs/study"}

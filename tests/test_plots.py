@@ -1,0 +1,54 @@
+"""Figure functions of isph.plots that hold logic beyond drawing."""
+import numpy as np
+import pandas as pd
+
+from isph import plots
+
+
+def _drop3d_table():
+    return pd.DataFrame({
+        "run": ["a", "b", "c", "sym", "e"], "dim": [3] * 5,
+        "resolution": [20, 30, 40, 20, 20], "numerics.h_ratio": [3.0, 3.0, 3.0, 3.0, 3.75],
+        "numerics.pressure_gradient": ["renormalised"] * 3 + ["symmetric", "renormalised"],
+        "error": [0.06, 0.04, np.nan, 0.8, 0.05],
+        "oscillation.period_error": [0.06, 0.04, np.nan, 0.8, 0.05],
+        "oscillation.period_error_nonlinear": [0.05, 0.03, np.nan, 0.78, 0.04],
+        "oscillation.period_err": [0.018, 0.018, np.nan, 0.036, 0.009],
+        "oscillation.period_exact": [1.78] * 5,
+        "class": ["stable", "stable", "over-damped", "stable", "stable"]})
+
+
+def test_period_convergence_keeps_the_renormalised_runs_on_scale():
+    fig = plots.fig_period_convergence(_drop3d_table())
+    ax, axn = fig.axes[:2]
+    lo, hi = ax.get_ylim()
+    # every renormalised point with its error bar (±1 %) and the ±3 % band inside ...
+    assert lo < -3.0 and hi > 7.0
+    # ... the symmetric +80 % off it, and named
+    assert hi < 80.0
+    texts = " ".join(t.get_text() for t in ax.texts)
+    assert "symmetric A/Δx 20 h/Δx 3: +80 %" in texts
+    # the run without a period is named, not drawn
+    assert "no period: c (over-damped)" in axn.get_title()
+    plots.plt.close(fig)
+
+
+def test_period_convergence_target_band_by_dimension():
+    d2 = _drop3d_table().assign(dim=2)
+    fig = plots.fig_period_convergence(d2)
+    labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert "target ±2 %" in labels
+    assert "Eq. 26" in fig.axes[0].get_title()
+    plots.plt.close(fig)
+
+
+def test_period_convergence_draws_the_slab_sigma_model_apart():
+    d = _drop3d_table()
+    d = pd.concat([d, d.iloc[[2]].assign(run="slab", **{"oscillation.period_error": 0.01,
+                                                        "error": 0.01})], ignore_index=True)
+    d["fluid.sigma_model"] = ["kirkwood_buff"] * 5 + ["slab"]
+    fig = plots.fig_period_convergence(d)
+    labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert "renormalised, h/Δx = 3, s_ll from σ/χ" in labels
+    assert "renormalised, h/Δx = 3" in labels
+    plots.plt.close(fig)
