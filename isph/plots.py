@@ -875,9 +875,10 @@ def fig_pressure_gradient(df):
 def fig_wetting(df, calibration):
     """Wetting calibration (:mod:`isph.wetting`): (a) the tabulated macroscopic angle of
     relaxed sessile drops against s_ls/s_ll, one line per (h/Δx, pressure gradient, wall
-    pressure), with Eq. 24's θ(s_ls/s_ll); (b) the study's drops: measured (cap fit, late
-    mean) against requested θ with Eq. 24's s_ls and with the calibrated one, and the
-    paper's six-particle method for comparison (open markers)."""
+    pressure), with Eq. 24's θ(s_ls/s_ll); (b) the study's drops: measured (macroscopic
+    angle, late mean: cap fit, under gravity the Young–Laplace fit) against requested θ
+    with Eq. 24's s_ls and with the calibrated one, per wall (squares: deficit wall with
+    gravity), and the paper's six-particle method for comparison (open markers)."""
     fig, (ax, axb) = plt.subplots(1, 2, figsize=(7.6, 3.2))
     r = np.linspace(0.02, 1.0, 100)
     ax.plot(r, np.degrees(np.arccos(2 * r - 1)), "k--", lw=0.9, label="Eq. 24")
@@ -904,22 +905,34 @@ def fig_wetting(df, calibration):
     d = df.copy()
     if "wall.wetting_model" not in d:
         d["wall.wetting_model"] = "eq24"
-    for k, model in enumerate(("eq24", "calibrated")):
-        s = d[d["wall.wetting_model"] == model].sort_values("wall.contact_angle_deg")
-        if s.empty:
-            continue
-        m = _floats(s["measured"])
-        axb.plot(s["wall.contact_angle_deg"], m, marker="o", color=f"C{k}",
-                 label=f"{model}: cap fit")
-        if "contact_angle.angle_paper_late_mean" in s:
-            axb.plot(s["wall.contact_angle_deg"], _floats(s["contact_angle.angle_paper_late_mean"]),
-                     marker="o", mfc="none", ls=":", color=f"C{k}", label=f"{model}: paper's method")
+    if "numerics.wall_pressure" not in d:
+        d["numerics.wall_pressure"] = "mirror"
+    d["numerics.wall_pressure"] = d["numerics.wall_pressure"].fillna("mirror")
+    k = 0
+    for model in ("eq24", "calibrated"):
+        for wall, marker in (("mirror", "o"), ("deficit", "s")):
+            s = d[(d["wall.wetting_model"] == model) & (d["numerics.wall_pressure"] == wall)]
+            s = s.sort_values("wall.contact_angle_deg")
+            paper = (_floats(s["contact_angle.angle_paper_late_mean"])
+                     if "contact_angle.angle_paper_late_mean" in s else np.full(len(s), np.nan))
+            if s.empty or not (np.isfinite(_floats(s["measured"])).any()
+                               or np.isfinite(paper).any()):
+                continue
+            # the measured column is the macroscopic angle: the cap fit, or under gravity
+            # the Young–Laplace profile fit (isph measure contact_angle: angle_macro)
+            tag = f"{model}" + (", deficit wall + gravity" if wall == "deficit" else "")
+            axb.plot(s["wall.contact_angle_deg"], _floats(s["measured"]), marker=marker,
+                     color=f"C{k}", label=f"{tag}: macroscopic")
+            if np.isfinite(paper).any():
+                axb.plot(s["wall.contact_angle_deg"], paper, marker=marker,
+                         mfc="none", ls=":", color=f"C{k}", label=f"{tag}: paper's method")
+            k += 1
     res = sorted(d["resolution"].unique()) if "resolution" in d else []
     axb.set_xlim(0, 180)
     axb.set_ylim(0, 180)
     axb.set_xlabel("requested θ [deg]")
     axb.set_ylabel("measured angle [deg]")
     axb.set_title("(b) sessile drops" + (f", R₀/Δx = {res[0]:g}" if len(res) == 1 else ""))
-    axb.legend(fontsize=6)
+    axb.legend(fontsize=5.5, loc="lower right")
     fig.tight_layout()
     return fig

@@ -52,3 +52,22 @@ def test_period_convergence_draws_the_slab_sigma_model_apart():
     assert "renormalised, h/Δx = 3, s_ll from σ/χ" in labels
     assert "renormalised, h/Δx = 3" in labels
     plots.plt.close(fig)
+
+
+def test_wetting_figure_draws_each_wall_and_skips_runs_without_an_angle():
+    from isph import wetting
+    df = pd.DataFrame({
+        "wall.wetting_model": ["eq24", "calibrated", "eq24", "calibrated"],
+        "wall.contact_angle_deg": [120.0] * 4,
+        "numerics.wall_pressure": [np.nan, np.nan, "deficit", "deficit"],
+        "measured": [np.nan, 121.5, np.nan, 117.1],
+        "contact_angle.angle_paper_late_mean": [np.nan, 92.0, np.nan, 82.0],
+        "resolution": [10] * 4})
+    fig = plots.fig_wetting(df, wetting.read_table())
+    labels = [t.get_text() for t in fig.axes[1].get_legend().get_texts()]
+    assert "calibrated: macroscopic" in labels
+    assert "calibrated, deficit wall + gravity: macroscopic" in labels
+    assert not any(lab.startswith("eq24") for lab in labels)  # both eq24 runs lost the wall
+    # the shipped table's deficit rows are drawn in (a)
+    assert any("deficit" in t.get_text() for t in fig.axes[0].get_legend().get_texts())
+    plots.plt.close(fig)
