@@ -173,6 +173,8 @@ drop_3d:                       # Fig. 2 (3D; its 2D trace is drop_resolution's f
       - {resolution: 30, numerics.h_ratio: 3.75, numerics.pressure_gradient: renormalised}
       - {resolution: 40, numerics.h_ratio: 3.75, numerics.pressure_gradient: renormalised}
       # s_ll from sigma/chi, chi the relaxed slab's tension (isph/calibration.py; 3D h/dx 3)
+      - {resolution: 30, numerics.h_ratio: 3.0, numerics.pressure_gradient: renormalised,
+         fluid.sigma_model: slab}
       - {resolution: 40, numerics.h_ratio: 3.0, numerics.pressure_gradient: renormalised,
          fluid.sigma_model: slab}
     threads: 16
@@ -196,7 +198,7 @@ drop_convergence:              # 2D period against A/dx with the renormalised pr
   paper:
     set: {periods: 4, frames_per_period: 60}
     grid:
-      resolution: [20, 40, 80, 160]
+      resolution: [20, 40, 80, 120, 160]
     runtime: 240
 
 # ------------------------------------------------------------ wetting (§3.2, §3.3)
