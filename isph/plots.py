@@ -100,6 +100,14 @@ def _col(df, name):
     return df[name] if name in df.columns else None
 
 
+def _fill(d, defaults):
+    """``d`` with each column of ``defaults`` present, its missing cells (or the whole
+    column, where a table lacks it: the axis was not varied) set to the default."""
+    for name, value in defaults.items():
+        d[name] = d[name].fillna(value) if name in d else value
+    return d
+
+
 def _period_ref(rec):
     v = (rec or {}).get("oscillation", {}).get("period_exact")
     return float(v) if v is not None else math.nan
@@ -171,12 +179,8 @@ def fig_period_convergence(df, records=None, target=None):
     a converged run should sit.  ``target`` defaults to the capillarity issue's 2 % (2D)
     / 3 % (3D).  Runs without a period (over-damped, unstable) are left
     out and named in the title."""
-    d = df.copy()
-    if "numerics.pressure_gradient" not in d:
-        d["numerics.pressure_gradient"] = "symmetric"
-    if "fluid.sigma_model" not in d:
-        d["fluid.sigma_model"] = "kirkwood_buff"
-    d["fluid.sigma_model"] = d["fluid.sigma_model"].fillna("kirkwood_buff")
+    d = _fill(df.copy(), {"numerics.pressure_gradient": "symmetric",
+                          "fluid.sigma_model": "kirkwood_buff"})
     dim = int(d["dim"].iloc[0]) if "dim" in d and len(d) else 2
     eq = 26 if dim == 2 else 27
     target = (0.02 if dim == 2 else 0.03) if target is None else float(target)
@@ -902,12 +906,7 @@ def fig_wetting(df, calibration):
     th = np.array([0.0, 180.0])
     axb.fill_between(th, th - 3, th + 3, color="0.85", label="±3°")
     axb.plot(th, th, "k--", lw=0.8)
-    d = df.copy()
-    if "wall.wetting_model" not in d:
-        d["wall.wetting_model"] = "eq24"
-    if "numerics.wall_pressure" not in d:
-        d["numerics.wall_pressure"] = "mirror"
-    d["numerics.wall_pressure"] = d["numerics.wall_pressure"].fillna("mirror")
+    d = _fill(df.copy(), {"wall.wetting_model": "eq24", "numerics.wall_pressure": "mirror"})
     k = 0
     for model in ("eq24", "calibrated"):
         for wall, marker in (("mirror", "o"), ("deficit", "s")):
