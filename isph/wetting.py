@@ -157,14 +157,15 @@ def _same(r, dim, h_ratio, pressure_gradient, wall_pressure):
             and math.isclose(r["h_ratio"], h_ratio, rel_tol=0, abs_tol=1e-9))
 
 
-def curve(dim, h_ratio, pressure_gradient, wall_pressure, path=TABLE):
-    """(ratios, cos θ_macro) of the usable rows, sorted by ratio; raises if none."""
+def _usable_rows(dim, h_ratio, pressure_gradient, wall_pressure, path):
+    """The combination's rows that ended 'ok' with an angle, sorted by ratio; raises if
+    fewer than two."""
     _check(dim, h_ratio, pressure_gradient, wall_pressure)
-    rows = [r for r in read_table(path) if _same(r, dim, h_ratio, pressure_gradient,
-                                                  wall_pressure)
+    table = read_table(path)
+    rows = [r for r in table if _same(r, dim, h_ratio, pressure_gradient, wall_pressure)
             and r["status"] == "ok" and r["angle_capfit"] is not None]
     if len(rows) < 2:
-        have = sorted({tuple(r[k] for k in KEYS) for r in read_table(path)})
+        have = sorted({tuple(r[k] for k in KEYS) for r in table})
         raise WettingCalibrationMissing(
             f"config key 'wall.wetting_model': no wetting calibration for dim={dim}, "
             f"numerics.h_ratio={h_ratio}, numerics.pressure_gradient={pressure_gradient}, "
@@ -172,17 +173,14 @@ def curve(dim, h_ratio, pressure_gradient, wall_pressure, path=TABLE):
             f"`python -m isph.wetting --dim {dim} --h-ratio {h_ratio} --pressure-gradient "
             f"{pressure_gradient} --wall-pressure {wall_pressure} --write` or use "
             f"wall.wetting_model: eq24")
-    rows.sort(key=lambda r: r["ratio"])
-    ratio = np.array([r["ratio"] for r in rows])
-    c = np.cos(np.radians([r["angle_capfit"] for r in rows]))
-    return ratio, c
+    return sorted(rows, key=lambda r: r["ratio"])
 
 
-def _bonds(dim, h_ratio, pressure_gradient, wall_pressure, path):
-    rows = [r for r in read_table(path) if _same(r, dim, h_ratio, pressure_gradient,
-                                                  wall_pressure)
-            and r["status"] == "ok" and r["angle_capfit"] is not None]
-    return np.array([r["bond"] for r in sorted(rows, key=lambda r: r["ratio"])])
+def curve(dim, h_ratio, pressure_gradient, wall_pressure, path=TABLE):
+    """(ratios, cos θ_macro) of the usable rows, sorted by ratio; raises if none."""
+    rows = _usable_rows(dim, h_ratio, pressure_gradient, wall_pressure, path)
+    return (np.array([r["ratio"] for r in rows]),
+            np.cos(np.radians([r["angle_capfit"] for r in rows])))
 
 
 def ratio_for_angle(theta_deg, dim, h_ratio, pressure_gradient, wall_pressure, path=TABLE,
@@ -195,7 +193,9 @@ def ratio_for_angle(theta_deg, dim, h_ratio, pressure_gradient, wall_pressure, p
     if not (isinstance(theta_deg, (int, float)) and math.isfinite(theta_deg)
             and 0.0 < theta_deg < 180.0):
         raise ValueError(f"contact angle must be in (0, 180) degrees, got {theta_deg!r}")
-    ratio, c = curve(dim, h_ratio, pressure_gradient, wall_pressure, path)
+    rows = _usable_rows(dim, h_ratio, pressure_gradient, wall_pressure, path)
+    ratio = np.array([r["ratio"] for r in rows])
+    c = np.cos(np.radians([r["angle_capfit"] for r in rows]))
     if np.any(np.diff(c) <= 0):
         raise WettingCalibrationMissing(
             "config key 'wall.wetting_model': the tabulated angles are not monotone in the "
@@ -211,7 +211,7 @@ def ratio_for_angle(theta_deg, dim, h_ratio, pressure_gradient, wall_pressure, p
             "table with `python -m isph.wetting ... --ratios ...` or use wetting_model: eq24")
     if gravity is not None and not np.any(np.asarray(gravity, dtype=float)):
         k = int(np.clip(np.searchsorted(c, want), 1, len(c) - 1))
-        bond = _bonds(dim, h_ratio, pressure_gradient, wall_pressure, path)[k - 1:k + 1]
+        bond = np.array([r["bond"] for r in rows[k - 1:k + 1]])
         if np.any(bond > 0):
             raise WettingCalibrationMissing(
                 f"config key 'gravity': {theta_deg}° on the {wall_pressure} wall is calibrated "
@@ -261,7 +261,6 @@ def measure_row(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx
     from .run import run
     cfg = sessile_config(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx, t_end,
                          overrides, bond)
-    angle = "angle_gravity_fit" if bond else "angle_capfit"
     row = {"dim": dim, "h_ratio": float(h_ratio), "pressure_gradient": pressure_gradient,
            "wall_pressure": wall_pressure, "ratio": float(ratio),
            "radius_dx": int(round(1.0 / cfg["numerics.dx"])), "t_end": cfg["numerics.t_end"],
@@ -274,12 +273,13 @@ def measure_row(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx
         m = measure_contact_angle(out) if status == "ok" else {}
     if status != "ok":
         row["status"] = status
-    elif m.get("detached") or m.get(f"{angle}_late_mean") is None:
+    elif m.get("detached") or m.get("angle_macro_late_mean") is None:
         row["status"] = "detached" if m.get("detached") else "no_angle"
     else:
         row["status"] = "ok"
-    row["angle_capfit"] = m.get(f"{angle}_late_mean")
-    row["angle_capfit_sd"] = m.get(f"{angle}_late_std")
+    # the macroscopic angle: the cap fit's, or with gravity the Young–Laplace fit's
+    row["angle_capfit"] = m.get("angle_macro_late_mean")
+    row["angle_capfit_sd"] = m.get("angle_macro_late_std")
     row["angle_paper"] = m.get("angle_paper_late_mean")
     row["standoff"] = m.get("wall_standoff")
     return row

@@ -444,7 +444,7 @@ def contact_angle_gravity_fit(x_liquid, wall_level, dx, h, capillary_length, *,
     from scipy.spatial import cKDTree
     x, wall, dx, h, z = _check_wall_inputs(x_liquid, wall_level, dx, h)
     lc = float(capillary_length)
-    if not lc > 0 or np.isnan(lc):
+    if not lc > 0:  # also NaN
         raise ValueError(f"capillary_length must be positive (inf: no gravity), got "
                          f"{capillary_length!r}")
     min_height = float(_check_finite(min_height, "min_height"))
@@ -482,6 +482,6 @@ def contact_angle_gravity_fit(x_liquid, wall_level, dx, h, capillary_length, *,
     if fit.status <= 0:
         raise ValueError(f"the Young–Laplace fit did not converge: {fit.message}")
     q = fit.x
-    r, y, _ = sessile_profile(q[0], q[1], lc, d, n=200)
-    rms = float(np.sqrt(np.mean(res(q) ** 2)))
+    _, y, _ = sessile_profile(q[0], q[1], lc, d, n=2)
+    rms = float(np.sqrt(np.mean(fit.fun ** 2)))  # fit.fun: the residuals at q
     return GravityFit(float(q[0]), float(q[1]), float(y[0]), q[2:].copy(), rms, len(p))
