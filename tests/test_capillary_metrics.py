@@ -86,6 +86,14 @@ def test_oscillation_metric_recovers_period_sigma_and_decay(tmp_path):
     # envelope of a_x − a_y ≈ 2εR e^{−γt} (to O(ε²)): rate within 10 %
     assert r["decay_rate"] == pytest.approx(gamma, rel=0.1)
     assert r["decay_rate_exact"] == pytest.approx(4 * 0.001 / R ** 2, rel=1e-9)
+    # the damped-sine fit reads the same record: period and rate of the one damped mode
+    assert r["period_fit"] == pytest.approx(T, rel=0.005) and r["period_fit_err"] > 0
+    assert r["period_fit_error"] == pytest.approx(r["period_fit"] / r["period_exact"] - 1,
+                                                  rel=1e-12)
+    assert r["decay_rate_fit"] == pytest.approx(gamma, rel=0.05)
+    assert r["period_undamped_fit"] == pytest.approx(
+        2 * math.pi / math.hypot(2 * math.pi / r["period_fit"], r["decay_rate_fit"]), rel=1e-9)
+    assert r["fit_message"] == ""
 
 
 def test_oscillation_metric_overdamped(tmp_path):
@@ -103,6 +111,7 @@ def test_oscillation_metric_overdamped(tmp_path):
     assert r["overdamped"] is True
     assert r["period"] is None and r["sigma_measured"] is None
     assert r["period_message"]
+    assert r["period_fit"] is None and r["decay_rate_fit"] is None and r["fit_message"]
     json.dumps(r)  # no NaN sneaks into the JSON
 
 

@@ -402,7 +402,8 @@ def test_renormalised_drop_period_within_two_percent_at_a40(tmp_path):
     """The issue's target (2D drop, A/Δx = 40, h/Δx = 3.75: period within 2 % of Eq. 26)
     with the paper's own s_ll (Kirkwood–Buff) — measured +0.20 % ± 0.73 % (≈ 20 s); against
     the nonlinear period of this initial ellipse (isph.drop_reference: 1.0096 × Eq. 26)
-    −0.76 %.  Not a converged value: A/Δx = 80 reads +3.8 ± 0.8 % (+3.2 ± 0.3 % in session 6;
+    −0.76 %; a damped sine fitted to the whole record reads +0.79 ± 0.44 % (session 21).
+    Not a converged value: A/Δx = 80 reads +3.8 ± 0.8 % (+3.2 ± 0.3 % in session 6;
     README, issue-3 table)."""
     p = _run(tmp_path, "osc40_r", {"scene": "oscillating_drop"},
              **{"numerics.dx": 0.05, "numerics.t_end": 6.6, "output.every": 0.04}, **RENORM)
@@ -410,6 +411,8 @@ def test_renormalised_drop_period_within_two_percent_at_a40(tmp_path):
     assert r["overdamped"] is False and r["n_periods"] >= 2.5
     assert abs(r["period_error"]) < 0.02
     assert abs(r["period_error_nonlinear"]) < 0.02
+    # a damped sine fitted to the whole record: +0.79 ± 0.44 %, decay 49x Lamb's
+    assert abs(r["period_fit_error"]) < 0.02
 
 
 def test_renormalised_static_drop_laplace_jump(tmp_path):

@@ -9,8 +9,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from isph.measure.laplace import centre_pressure, far_pressure, hole_centre, laplace_jump
-from isph.measure.oscillation import (OscillationNotMeasurable, decay_rate, drop_axes,
-                                      equivalent_radius, lamb_decay_rate, oscillation_period,
+from isph.measure.oscillation import (OscillationNotMeasurable, damped_sine_fit, decay_rate,
+                                      drop_axes, equivalent_radius, lamb_decay_rate, oscillation_period,
                                       overdamped, rayleigh_period, sigma_from_period)
 
 
@@ -229,6 +229,83 @@ def test_overdamped_classifier(zeta, expected):
     t = np.linspace(0, 5, 500)
     assert overdamped(t, 1.8 + 0.2 * oscillator(t, zeta)) is expected
     assert overdamped(t, 1.8 + 0.2 * oscillator(t, zeta), reference=1.8) is expected
+
+
+@pytest.mark.parametrize("zeta", [0.05, 0.2, 0.3])
+@pytest.mark.parametrize("periods", [2, 4])
+def test_damped_sine_fit_is_exact_on_a_damped_oscillator(zeta, periods):
+    """x'' + 2ζωx' + ω²x = 0 (ω = 2π) is the fit's model: damped period 1/√(1 − ζ²),
+    undamped period 1 and γ = ζω come back to round-off, also at ζ = 0.3 where the zero
+    crossings no longer give a period (no same-direction pair)."""
+    t = np.linspace(0, periods, 30 * periods + 1)
+    f = damped_sine_fit(t, 1.8 + 0.2 * oscillator(t, zeta), reference=1.8)
+    assert f.ok
+    assert f.period == pytest.approx(1 / np.sqrt(1 - zeta**2), rel=1e-9)
+    assert f.period_undamped == pytest.approx(1.0, rel=1e-9)
+    assert f.rate == pytest.approx(2 * np.pi * zeta, rel=1e-9)
+    assert f.offset == pytest.approx(0.0, abs=1e-9)
+    assert f.residual_rms < 1e-9 and f.period_err < 1e-9
+    if zeta > 0.2:
+        return  # the mean of a strongly damped record leaves too few crossings to seed
+    g = damped_sine_fit(t, 1.8 + 0.2 * oscillator(t, zeta))  # mean removed: c takes the rest
+    assert g.period == pytest.approx(f.period, rel=1e-9)
+    assert g.offset == pytest.approx(1.8 - (1.8 + 0.2 * oscillator(t, zeta)).mean(), abs=1e-9)
+
+
+def test_damped_sine_fit_beats_the_fft_on_a_short_damped_record():
+    """Two periods at ζ = 0.2: the FFT peak reads ≥ 2 % short, the fit is exact."""
+    t = np.linspace(0, 2, 61)
+    y = oscillator(t, 0.2)
+    Td = 1 / np.sqrt(1 - 0.04)
+    fft = oscillation_period(t, y, reference=0.0).period_fft
+    assert fft / Td - 1 < -0.02
+    assert damped_sine_fit(t, y, reference=0.0).period == pytest.approx(Td, rel=1e-9)
+
+
+@pytest.mark.parametrize("corr", [0.0, 0.8])
+def test_damped_sine_fit_errors_cover_the_truth(corr):
+    """Noisy records, white and serially correlated (AR(1), ρ = 0.8): the period lies within
+    two reported standard errors in 90–99 % of 200 records (95 % for a Gaussian error).
+    The correlated noise needs the inflation factor, ≈ √((1 + ρ)/(1 − ρ)) = 3."""
+    rng = np.random.default_rng(0)
+    Td = 1 / np.sqrt(1 - 0.05**2)
+    t = np.linspace(0, 4, 161)
+    hits, infl = 0, []
+    for _ in range(200):
+        e = rng.standard_normal(t.size)
+        for i in range(1, e.size):
+            e[i] = corr * e[i - 1] + np.sqrt(1 - corr**2) * e[i]
+        f = damped_sine_fit(t, 0.1 * oscillator(t, 0.05) + 0.003 * e, reference=0.0)
+        hits += abs(f.period - Td) < 2 * f.period_err
+        infl.append(f.error_inflation)
+    assert 0.90 <= hits / 200 <= 0.99
+    if corr:
+        assert 2.0 < np.mean(infl) < 3.5
+    else:
+        assert np.mean(infl) < 1.1
+
+
+@pytest.mark.parametrize("zeta", [0.5, 1.0, 3.0])
+def test_damped_sine_fit_refuses_a_relaxation(zeta):
+    t = np.linspace(0, 5, 500)
+    y = 1.8 + 0.2 * oscillator(t, zeta)
+    with pytest.raises(OscillationNotMeasurable):
+        damped_sine_fit(t, y)
+    f = damped_sine_fit(t, y, strict=False)
+    assert f.status == "insufficient" and np.isnan(f.period) and f.message
+
+
+def test_damped_sine_fit_refuses_too_short_a_record_and_bad_input():
+    t = np.linspace(0, 0.8, 50)
+    with pytest.raises(OscillationNotMeasurable, match="min_periods"):
+        damped_sine_fit(t, np.cos(2 * np.pi * t), reference=0.0)
+    assert damped_sine_fit(t, np.cos(2 * np.pi * t), reference=0.0, min_periods=0.5).ok
+    with pytest.raises(ValueError, match="min_periods"):
+        damped_sine_fit(t, np.cos(t), min_periods=-1)
+    with pytest.raises(ValueError, match="non-finite"):
+        damped_sine_fit(t, np.where(t > 0.5, np.nan, 1.0))
+    with pytest.raises(OscillationNotMeasurable, match="constant"):
+        damped_sine_fit(t, np.ones_like(t))
 
 
 def test_overdamped_ignores_small_noise_in_the_tail():

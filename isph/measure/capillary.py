@@ -93,6 +93,25 @@ def _subsample(frames, n_max):
 
 
 # --------------------------------------------------------------------------- oscillation
+def _damped_fit_keys(t, s, ex, period_nonlinear):
+    """measure_oscillation's period_fit* / decay_rate_fit* keys (the message if it fails)."""
+    f = _osc.damped_sine_fit(t, s, reference=0.0, strict=False)
+    if not f.ok:
+        return {"fit_message": f.message}
+    out = {"period_fit": _num(f.period), "period_fit_err": _num(f.period_err),
+           "period_fit_error": _num(f.period / ex["period"] - 1.0),
+           "period_undamped_fit": _num(f.period_undamped),
+           "period_undamped_fit_err": _num(f.period_undamped_err),
+           "period_undamped_fit_error": _num(f.period_undamped / ex["period"] - 1.0),
+           "decay_rate_fit": _num(f.rate), "decay_rate_fit_err": _num(f.rate_err),
+           "fit_residual_rms": _num(f.residual_rms)}
+    if period_nonlinear is not None:
+        out["period_fit_error_nonlinear"] = _num(f.period / period_nonlinear - 1.0)
+    if ex["decay_rate"] > 0:
+        out["decay_ratio_fit"] = _num(f.rate / ex["decay_rate"])
+    return out
+
+
 def measure_oscillation(path):
     """Mode-2 oscillation of a drop against Rayleigh (Eqs. 26–27) and Lamb.
 
@@ -128,6 +147,18 @@ def measure_oscillation(path):
         (:mod:`isph.drop_reference`; for the paper's A/B = 2.0/1.6 Eq. 26 × 1.0096 in
         2D, Eq. 27 × 1.0126 in 3D); None otherwise
     period_error_nonlinear : period/period_nonlinear − 1
+    period_fit, period_fit_err : the damped oscillation's period 2π/ω from one damped sine
+        fitted to the whole signal (:func:`~isph.measure.oscillation.damped_sine_fit`) [s];
+        reads records with only 2–3 zero crossings and is not biased by the damping the
+        way the FFT peak of a short record is
+    period_fit_error, period_fit_error_nonlinear : period_fit/period_exact − 1,
+        period_fit/period_nonlinear − 1
+    period_undamped_fit, period_undamped_fit_err, period_undamped_fit_error : 2π/√(ω² + γ²)
+        [s], the fitted oscillator's period without its damping (a linear dashpot's), and
+        its error against period_exact
+    decay_rate_fit, decay_rate_fit_err : the fit's γ [1/s];  decay_ratio_fit : over Lamb
+    fit_residual_rms : the fit's rms misfit over its amplitude;  fit_message : why the
+        fit's numbers are None, if they are
     """
     from ..scenes.oscillating_drop import exact
     cfg, der, frames = _load(path)
@@ -150,12 +181,16 @@ def measure_oscillation(path):
     keys = ("period", "period_err", "period_fft", "period_fft_err", "period_zc",
             "period_zc_err", "n_periods", "n_crossings", "period_error", "sigma_measured",
             "sigma_ratio", "decay_rate", "decay_rate_err", "decay_ratio", "period_halfcycle",
-            "period_halfcycle_error", "period_nonlinear", "period_error_nonlinear")
+            "period_halfcycle_error", "period_nonlinear", "period_error_nonlinear",
+            "period_fit", "period_fit_err", "period_fit_error", "period_fit_error_nonlinear",
+            "period_undamped_fit", "period_undamped_fit_err", "period_undamped_fit_error",
+            "decay_rate_fit", "decay_rate_fit_err", "decay_ratio_fit", "fit_residual_rms")
     out.update({k: None for k in keys})
     ratio = _nonlinear_ratio(cfg, dim)
     if ratio is not None:
         out["period_nonlinear"] = ratio * ex["period"]
     out["period_message"] = ""
+    out["fit_message"] = ""
     if len(t) >= 8:
         pr = _osc.oscillation_period(t, s, reference=0.0, strict=False)
         out["n_crossings"] = pr.n_crossings
@@ -179,6 +214,7 @@ def measure_oscillation(path):
             out["decay_rate_err"] = _num(dr.rate_err)
             if ex["decay_rate"] > 0:
                 out["decay_ratio"] = _num(dr.rate / ex["decay_rate"])
+        out.update(_damped_fit_keys(t, s, ex, out["period_nonlinear"]))
         out["overdamped"] = _osc.overdamped(t, s, reference=0.0)
         times, _ = _osc._crossings(t, s, 0.1)
         if times.size >= 2:
@@ -187,6 +223,7 @@ def measure_oscillation(path):
             out["period_halfcycle_error"] = th / ex["period"] - 1.0
     else:
         out["period_message"] = f"only {len(t)} frames: need at least 8"
+        out["fit_message"] = out["period_message"]
         out["overdamped"] = None
     out.update(measure_status(path))
     return out

@@ -12,6 +12,8 @@ arrays with ``d = 2`` or ``3``; the last axis is vertical.
   crossings, each with an uncertainty; refuses records that are too short.
 * :func:`decay_rate`, :func:`lamb_decay_rate` — envelope decay rate and the weak-viscosity
   Lamb reference.
+* :func:`damped_sine_fit` — period and decay rate together from one damped sine fitted to
+  the whole record (reads strongly damped records that the FFT peak biases).
 * :func:`overdamped` — does the signal fail to complete one oscillation (paper Fig. 4c)?
 
 A note on the mode-2 signal: a semi-axis a(t) of a drop oscillating in mode 2 goes through
@@ -557,6 +559,177 @@ def decay_rate(t, signal, *, reference=None, detrend="constant", hysteresis=0.1,
         return fail(f"envelope fit failed: {exc}")
     err = float(np.sqrt(pcov[1, 1])) if ext_v.size > 4 and np.isfinite(pcov[1, 1]) else nan
     return DecayResult("ok", float(popt[1]), err, ext_t, np.abs(ext_v - popt[2]))
+
+
+@dataclass(frozen=True)
+class DampedFitResult:
+    """A damped sine fitted to a whole record: s(t) = A e^(−γτ) cos(ωτ + φ) + c, τ = t − t₀.
+
+    status : 'ok' or 'insufficient' (then every number is NaN and ``message`` says why)
+    period, period_err : 2π/ω, the period of the damped oscillation [s]
+    rate, rate_err : γ [1/s]
+    period_undamped, period_undamped_err : 2π/√(ω² + γ²) [s], the period the same
+        oscillator would have without its damping (exact for a linear dashpot,
+        ẍ + 2γẋ + ω₀²x = 0, whose damped frequency is √(ω₀² − γ²))
+    amplitude, phase, offset : A (≥ 0), φ [rad], c (of the centred signal: 0 when the
+        ``reference`` is the signal's equilibrium)
+    residual_rms : rms of the residuals over A (the fit's misfit: particle noise, higher
+        modes, the nonlinearity of a large amplitude)
+    error_inflation : the factor the covariance errors were multiplied by for the
+        residuals' serial correlation, √((1 + ρ₁)/(1 − ρ₁)), ρ₁ their lag-1
+        autocorrelation (≥ 1)
+    n_periods : duration/period
+    """
+
+    status: str
+    period: float
+    period_err: float
+    rate: float
+    rate_err: float
+    period_undamped: float
+    period_undamped_err: float
+    amplitude: float
+    phase: float
+    offset: float
+    residual_rms: float
+    error_inflation: float
+    n_periods: float
+    message: str = ""
+
+    @property
+    def ok(self):
+        return self.status == "ok"
+
+
+def _damped_basis(tau, g, w):
+    e = np.exp(-g * tau)
+    return np.stack([e * np.cos(w * tau), e * np.sin(w * tau), np.ones_like(tau)], axis=1)
+
+
+def damped_sine_fit(t, signal, *, reference=None, detrend="constant", min_periods=1.0,
+                    hysteresis=0.1, strict=True):
+    """Period and decay rate of a damped oscillation from one least-squares fit [s], [1/s].
+
+    The model s(t) = e^(−γτ)(C₁ cos ωτ + C₂ sin ωτ) + c, τ = t − t[0], is fitted to every
+    sample at once, by variable projection: for each (γ, ω) the coefficients (C₁, C₂, c)
+    are the linear least-squares solution, and (γ, ω) minimise what is left
+    (``scipy.optimize.least_squares``, started from the zero-crossing period and γ = 0
+    and from the envelope rate of :func:`decay_rate` where that exists; the better fit is
+    kept).  Unlike the FFT peak of a short, strongly damped record it is not biased by the
+    damping (the damped sine *is* the model), and unlike the zero crossings it uses every
+    sample, so it still reads a record with only two or three crossings.
+
+    Uncertainties: the covariance of the five parameters from the Jacobian at the optimum,
+    σ̂²(JᵀJ)⁻¹ with σ̂² the residual variance, times ``error_inflation`` =
+    √((1 + ρ₁)/(1 − ρ₁)) for the residuals' lag-1 autocorrelation ρ₁ (clipped to
+    [0, 0.95]): the misfit of a particle run is not white, and treating its samples as
+    independent would understate the error (AR(1) effective sample size).  They are
+    statistical: a systematic misfit (a mode that is not a damped sine) is in
+    ``residual_rms``, not in the errors.
+
+    Needs at least two zero crossings (Schmitt trigger, as in :func:`oscillation_period`)
+    to start from, ``min_periods`` periods of the fitted ω in the record and γ < ω (an
+    oscillation, not a relaxation); otherwise raises :class:`OscillationNotMeasurable`
+    (``strict``) or returns ``status='insufficient'`` with NaN numbers.
+
+    Parameters
+    ----------
+    t : (n,) array [s], strictly increasing (non-uniform allowed)
+    signal : (n,) array (any unit)
+    reference, detrend, hysteresis : as in :func:`oscillation_period` (the centring only
+        seeds the fit; the fitted offset c absorbs a constant left in it)
+    min_periods : float > 0 — fewest periods (duration·ω/2π) the fit may read
+    strict : bool
+
+    Returns
+    -------
+    DampedFitResult
+    """
+    t, y = _check_series(t, signal)
+    min_periods = float(_check_positive(min_periods, "min_periods"))
+    hysteresis = _check_fraction(hysteresis, "hysteresis")
+    s = _centred(t, y, reference, detrend)
+    nan = float("nan")
+
+    def fail(msg):
+        if strict:
+            raise OscillationNotMeasurable(msg)
+        return DampedFitResult("insufficient", nan, nan, nan, nan, nan, nan, nan, nan, nan,
+                               nan, nan, nan, msg)
+
+    if not np.any(s != 0):
+        return fail("signal is constant after centring: no oscillation")
+    times, direction = _crossings(t, s, hysteresis)
+    if times.size < 2:
+        return fail(f"only {times.size} zero crossing(s): need at least two to seed a "
+                    "damped-sine fit")
+    same = _same_direction_periods(times, direction)
+    T0 = float(same.mean()) if same.size else 2.0 * float(np.mean(np.diff(times)))
+    tau = t - t[0]
+    duration = float(tau[-1])
+    w0 = 2.0 * np.pi / T0
+
+    def resid(q):
+        B = _damped_basis(tau, q[0], q[1])
+        coef, *_ = np.linalg.lstsq(B, s, rcond=None)
+        return B @ coef - s
+
+    starts = [(0.0, w0)]
+    dr = decay_rate(t, s, reference=0.0, hysteresis=hysteresis, strict=False)
+    if dr.ok and np.isfinite(dr.rate) and 0.0 < dr.rate < w0:
+        starts.append((float(dr.rate), w0))
+    best = None
+    # γ may not run below −ω/2 (a growing fit to a decaying record) nor ω leave (0, 4 ω₀)
+    lo, hi = (-0.5 * w0, 1e-3 * w0), (4.0 * w0, 4.0 * w0)
+    for q0 in starts:
+        r = _optimize.least_squares(resid, q0, bounds=(lo, hi), x_scale=(w0, w0),
+                                    xtol=1e-12, ftol=1e-12, gtol=1e-12)
+        if r.success and (best is None or r.cost < best.cost):
+            best = r
+    if best is None:
+        return fail("damped-sine fit did not converge")
+    g, w = (float(v) for v in best.x)
+    B = _damped_basis(tau, g, w)
+    (C1, C2, c), *_ = np.linalg.lstsq(B, s, rcond=None)
+    A = float(np.hypot(C1, C2))
+    phi = float(np.arctan2(-C2, C1))  # C1 cos + C2 sin = A cos(ωτ + φ)
+    if not (w > 0 and A > 0):
+        return fail("damped-sine fit found no oscillation (zero amplitude)")
+    n_periods = duration * w / (2.0 * np.pi)
+    if n_periods < min_periods:
+        return fail(f"the fit reads only {n_periods:.2f} periods in the record "
+                    f"(< min_periods = {min_periods})")
+    if g >= w:
+        return fail(f"damping rate {g:.4g} >= angular frequency {w:.4g}: a relaxation, "
+                    "not an oscillation")
+    # full five-parameter Jacobian at the optimum: p = (A, g, w, phi, c)
+    e = np.exp(-g * tau)
+    arg = w * tau + phi
+    J = np.stack([e * np.cos(arg), -tau * A * e * np.cos(arg), -tau * A * e * np.sin(arg),
+                  -A * e * np.sin(arg), np.ones_like(tau)], axis=1)
+    res = (B @ np.array([C1, C2, c])) - s
+    dof = t.size - 5
+    if dof < 1:
+        return fail(f"{t.size} samples cannot fit five parameters with an error")
+    s2 = float(res @ res) / dof
+    try:
+        cov = s2 * np.linalg.inv(J.T @ J)
+    except np.linalg.LinAlgError:
+        return fail("damped-sine fit is degenerate (singular Jacobian)")
+    r0 = res - res.mean()
+    rho1 = float(r0[1:] @ r0[:-1] / (r0 @ r0)) if np.any(r0 != 0) else 0.0
+    rho1 = min(max(rho1, 0.0), 0.95)
+    infl = float(np.sqrt((1.0 + rho1) / (1.0 - rho1)))
+    sg, sw = (infl * float(np.sqrt(max(cov[i, i], 0.0))) for i in (1, 2))
+    cgw = infl * infl * float(cov[1, 2])
+    T = 2.0 * np.pi / w
+    w_u = float(np.hypot(w, g))
+    T_u = 2.0 * np.pi / w_u
+    # δT_u from δω, δγ and their covariance: ∂ω_u/∂ω = ω/ω_u, ∂ω_u/∂γ = γ/ω_u
+    var_wu = ((w * sw) ** 2 + (g * sg) ** 2 + 2.0 * w * g * cgw) / w_u**2
+    return DampedFitResult("ok", T, T * sw / w, g, sg, T_u,
+                           T_u * float(np.sqrt(max(var_wu, 0.0))) / w_u, A, phi, float(c),
+                           float(np.sqrt(np.mean(res**2))) / A, infl, float(n_periods))
 
 
 def lamb_decay_rate(nu, R, dim):
