@@ -177,8 +177,10 @@ def fig_period_convergence(df, records=None, target=None):
     against Rayleigh's linear period (Eq. 26 / 27) with the issue's ± ``target`` band,
     (b) against the nonlinear period of the same ellipse (``isph.drop_reference``), where
     a converged run should sit.  ``target`` defaults to the capillarity issue's 2 % (2D)
-    / 3 % (3D).  Runs without a period (over-damped, unstable) are left
-    out and named in the title."""
+    / 3 % (3D).  Where the table has them, the damped-sine fit's periods
+    (``oscillation.period_fit_error``, ± ``period_fit_err``) are drawn as crosses beside
+    each point, also for a run whose zero crossings give no period.  Runs without any
+    period (over-damped, unstable) are left out and named in the title."""
     d = _fill(df.copy(), {"numerics.pressure_gradient": "symmetric",
                           "fluid.sigma_model": "kirkwood_buff"})
     dim = int(d["dim"].iloc[0]) if "dim" in d and len(d) else 2
@@ -192,31 +194,55 @@ def fig_period_convergence(df, records=None, target=None):
     unc = (_floats(d["oscillation.period_err"]) / _floats(d["oscillation.period_exact"])
            if {"oscillation.period_err", "oscillation.period_exact"} <= set(d.columns)
            else np.zeros(len(d)))
-    d = d.assign(_lin=err_lin, _nl=err_nl, _unc=np.nan_to_num(unc))
+    def col(name, den=None):
+        if name not in d or (den is not None and den not in d):
+            return np.full(len(d), np.nan)
+        return _floats(d[name]) / (_floats(d[den]) if den else 1.0)
+    d = d.assign(_lin=err_lin, _nl=err_nl, _unc=np.nan_to_num(unc),
+                 _fit=col("oscillation.period_fit_error"),
+                 _fit_nl=col("oscillation.period_fit_error_nonlinear"),
+                 _fit_unc=np.nan_to_num(col("oscillation.period_fit_err",
+                                            "oscillation.period_exact")))
+    any_period = np.isfinite(d["_lin"]) | np.isfinite(d["_fit"])
     missing = ([f"{r['run']}" + (f" ({r['class']})" if isinstance(r.get("class"), str) else "")
-                for _, r in d[~np.isfinite(d["_lin"])].iterrows()] if "run" in d else [])
+                for _, r in d[~any_period].iterrows()] if "run" in d else [])
+    fit_only = ([f"A/Δx {_fmt(r['resolution'])}" for _, r in
+                 d[np.isfinite(d["_fit"]) & ~np.isfinite(d["_lin"])].iterrows()]
+                if "resolution" in d else [])
+    fit_label = "damped-sine fit (×)"
     k = 0
     for form, marker in (("renormalised", "s"), ("symmetric", "o")):
         for model, ls in (("kirkwood_buff", "-"), ("slab", "--")):
             for hr in sorted(d["numerics.h_ratio"].unique()):
-                s = d[(d["numerics.pressure_gradient"] == form) & (d["numerics.h_ratio"] == hr)
-                      & (d["fluid.sigma_model"] == model)
-                      & np.isfinite(d["_lin"])].sort_values("resolution")
-                if s.empty:
+                g = d[(d["numerics.pressure_gradient"] == form) & (d["numerics.h_ratio"] == hr)
+                      & (d["fluid.sigma_model"] == model) & any_period].sort_values("resolution")
+                if g.empty:
                     continue
+                s = g[np.isfinite(g["_lin"])]
+                f = g[np.isfinite(g["_fit"])]
                 lab = f"{form}, h/Δx = {_fmt(hr)}" + (", s_ll from σ/χ" if model == "slab" else "")
-                for ax, col in zip(axes, ("_lin", "_nl")):
-                    ax.errorbar(s["resolution"], 100 * s[col], yerr=100 * s["_unc"],
-                                marker=marker, ls=ls, mfc="none" if model == "slab" else None,
-                                color=f"C{k}", capsize=2, label=lab)
+                for ax, c, cf in zip(axes, ("_lin", "_nl"), ("_fit", "_fit_nl")):
+                    if not s.empty:
+                        ax.errorbar(s["resolution"], 100 * s[c], yerr=100 * s["_unc"],
+                                    marker=marker, ls=ls, mfc="none" if model == "slab" else None,
+                                    color=f"C{k}", capsize=2, label=lab)
+                    if not f.empty:  # beside the point (×1.04 in A/Δx), so both bars show
+                        ax.errorbar(1.04 * f["resolution"], 100 * f[cf], yerr=100 * f["_fit_unc"],
+                                    marker="x", ls="none", color=f"C{k}", capsize=2, lw=0.8,
+                                    label=lab if s.empty else "_nolegend_")
+                        if fit_label and ax is axes[0]:
+                            ax.plot([], [], "x", color="0.3", label=fit_label)
+                            fit_label = None
                 k += 1
     # the paper's symmetric force reads tens of per cent off (README "Status"): keep the
     # axes on the renormalised runs where there are any and name the points off scale
-    ren = d[(d["numerics.pressure_gradient"] == "renormalised") & np.isfinite(d["_lin"])]
+    ren = d[(d["numerics.pressure_gradient"] == "renormalised") & any_period]
     off = []
     if not ren.empty:
         vals = 100 * np.concatenate([ren["_lin"] + ren["_unc"], ren["_lin"] - ren["_unc"],
-                                     ren["_nl"].dropna(), [target, -target]])
+                                     ren["_nl"].dropna(), ren["_fit"] + ren["_fit_unc"],
+                                     ren["_fit"] - ren["_fit_unc"], ren["_fit_nl"],
+                                     [target, -target]])
         lo, hi = np.nanmin(vals), np.nanmax(vals)
         pad = 0.15 * (hi - lo)
         for ax in axes:
@@ -242,7 +268,9 @@ def fig_period_convergence(df, records=None, target=None):
                     label=f"target ±{100 * target:g} %")
     axes[0].set_title(f"(a) {dim}D drop against Eq. {eq}")
     axes[1].set_title("(b) against the nonlinear period"
-                      + (f"\nno period: {', '.join(missing)}" if missing else ""))
+                      + (f"\nno period: {', '.join(missing)}" if missing else "")
+                      + (f"\nfit only (no zero-crossing period): {', '.join(fit_only)}"
+                         if fit_only else ""), fontsize=9 if fit_only or missing else None)
     axes[0].legend(fontsize=6.5, loc="best")
     fig.tight_layout()
     return fig

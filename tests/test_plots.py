@@ -71,3 +71,24 @@ def test_wetting_figure_draws_each_wall_and_skips_runs_without_an_angle():
     # the shipped table's deficit rows are drawn in (a)
     assert any("deficit" in t.get_text() for t in fig.axes[0].get_legend().get_texts())
     plots.plt.close(fig)
+
+
+def test_period_convergence_draws_the_fit_and_a_run_only_the_fit_reads():
+    """The damped-sine fit's periods are drawn as crosses; a run whose zero crossings give
+    no period but the fit does (an over-damped record with two crossings) is drawn, not
+    listed among the runs without a period."""
+    d = _drop3d_table().assign(**{
+        "oscillation.period_fit_error": [0.055, 0.045, 0.02, 0.8, 0.05],
+        "oscillation.period_fit_error_nonlinear": [0.045, 0.035, 0.01, 0.78, 0.04],
+        "oscillation.period_fit_err": [0.009, 0.009, 0.036, 0.02, 0.009]})
+    fig = plots.fig_period_convergence(d)
+    ax, axn = fig.axes[:2]
+    assert "no period" not in axn.get_title()
+    assert "fit only (no zero-crossing period): A/Δx 40" in axn.get_title()
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "damped-sine fit (×)" in labels
+    # run c's cross (+2 ± 2 %) sits beside A/Δx 40 on scale
+    xs = np.concatenate([ln.get_xdata() for ln in ax.get_lines() if ln.get_marker() == "x"])
+    assert np.any(np.isclose(xs, 1.04 * 40))
+    assert ax.get_ylim()[0] < -0.0 and ax.get_ylim()[1] > 7.0
+    plots.plt.close(fig)

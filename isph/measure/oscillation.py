@@ -295,8 +295,16 @@ def _uniform(t, y):
     return tu, np.interp(tu, t, y)
 
 
+class _Status:
+    """``ok``: the result's ``status`` is 'ok' (shared by the result classes below)."""
+
+    @property
+    def ok(self):
+        return self.status == "ok"
+
+
 @dataclass(frozen=True)
-class PeriodResult:
+class PeriodResult(_Status):
     """Oscillation period of a signal [s].
 
     status : 'ok' or 'insufficient' (then every period is NaN and ``message`` says why)
@@ -318,10 +326,6 @@ class PeriodResult:
     n_crossings: int
     n_periods: float
     message: str = ""
-
-    @property
-    def ok(self):
-        return self.status == "ok"
 
     @property
     def frequency(self):
@@ -444,7 +448,7 @@ def oscillation_period(t, signal, *, reference=None, detrend="constant", pad_fac
 
 
 @dataclass(frozen=True)
-class DecayResult:
+class DecayResult(_Status):
     """Exponential decay rate of an oscillation envelope [1/s].
 
     status : 'ok' or 'insufficient' (rate NaN, ``message`` says why)
@@ -458,10 +462,6 @@ class DecayResult:
     times: np.ndarray = field(repr=False)
     amplitudes: np.ndarray = field(repr=False)
     message: str = ""
-
-    @property
-    def ok(self):
-        return self.status == "ok"
 
 
 def _extremum(t, s, c0, c1):
@@ -562,7 +562,7 @@ def decay_rate(t, signal, *, reference=None, detrend="constant", hysteresis=0.1,
 
 
 @dataclass(frozen=True)
-class DampedFitResult:
+class DampedFitResult(_Status):
     """A damped sine fitted to a whole record: s(t) = A e^(−γτ) cos(ωτ + φ) + c, τ = t − t₀.
 
     status : 'ok' or 'insufficient' (then every number is NaN and ``message`` says why)
@@ -595,10 +595,6 @@ class DampedFitResult:
     error_inflation: float
     n_periods: float
     message: str = ""
-
-    @property
-    def ok(self):
-        return self.status == "ok"
 
 
 def _damped_basis(tau, g, w):
