@@ -276,6 +276,65 @@ def fig_period_convergence(df, records=None, target=None):
     return fig
 
 
+def fig_drop_decay(df, records):
+    """The drop's mode-2 signal a_x − mean(a_y, a_z) over R against t/T (Eq. 26 / 27), one
+    panel per resolution (rows) and h/Δx (columns), renormalised pressure force with the
+    Kirkwood–Buff s_ll only: the record (grey), the damped sine fitted to it (dashed,
+    :func:`isph.measure.oscillation.damped_sine_fit`, recomputed from the record) and the
+    envelope that Lamb's viscous rate would leave from the fit's start amplitude (dotted).
+    Titles: the fit's period against Eq. 26 / 27 and its decay rate over Lamb's — where
+    the numerical damping of the pair-force fluid shows as Δx falls."""
+    from .measure.oscillation import damped_sine_fit
+    d = _fill(df.copy(), {"numerics.pressure_gradient": "symmetric",
+                          "fluid.sigma_model": "kirkwood_buff"})
+    d = d[(d["numerics.pressure_gradient"] == "renormalised")
+          & (d["fluid.sigma_model"] == "kirkwood_buff")]
+    if d.empty:
+        fig, ax = plt.subplots(figsize=(4, 2))
+        _empty(ax, "no renormalised Kirkwood–Buff runs")
+        return fig
+    hrs = sorted(d["numerics.h_ratio"].unique())
+    res = sorted(d["resolution"].unique())
+    fig, axes = plt.subplots(len(res), len(hrs), figsize=(3.9 * len(hrs), 1.35 * len(res) + 0.6),
+                             sharex=True, squeeze=False)
+    dim = int(d["dim"].iloc[0]) if "dim" in d else 2
+    for j, hr in enumerate(hrs):
+        for i, r in enumerate(res):
+            ax = axes[i, j]
+            row = d[(d["numerics.h_ratio"] == hr) & (d["resolution"] == r)]
+            m = (records.get(row["run"].iloc[0], {}) if len(row) else {}).get("oscillation") or {}
+            if "signal" not in m or not m.get("period_exact"):
+                _empty(ax, f"A/Δx {_fmt(r)}, h/Δx {_fmt(hr)}: no record")
+                continue
+            t, s, R, T = _floats(m["t"]), _floats(m["signal"]), m["R"], m["period_exact"]
+            ax.plot(t / T, s / R, color="0.7", lw=2.2)
+            head = f"A/Δx {_fmt(r)}, h/Δx {_fmt(hr)}: "
+            f = damped_sine_fit(t, s, reference=0.0, strict=False) if t.size >= 8 else None
+            if f is not None and f.ok:
+                tau = t - t[0]
+                ax.plot(t / T, (f.amplitude * np.exp(-f.rate * tau) * np.cos(
+                    2 * np.pi * tau / f.period + f.phase) + f.offset) / R, "C0--", lw=1.0)
+                g_l = m.get("decay_rate_exact") or 0.0
+                env = f.amplitude * np.exp(-g_l * tau) / R
+                ax.plot(t / T, env, ":", color="C3", lw=0.9)
+                ax.plot(t / T, -env, ":", color="C3", lw=0.9)
+                ratio = f"{f.rate / g_l:.0f}× Lamb" if g_l > 0 else ""
+                head += (f"fit T {100 * (f.period / T - 1):+.1f} ± {100 * f.period_err / T:.1f} %,"
+                         f" γ {f.rate:.2g} ({ratio})")
+            else:
+                head += "no damped-sine fit" + (f" ({f.message[:40]})" if f is not None else "")
+            ax.set_title(head, fontsize=7)
+            ax.axhline(0.0, color="k", lw=0.5)
+            ax.set_ylabel("signal / R", fontsize=7)
+            ax.tick_params(labelsize=7)
+    for ax in axes[-1]:
+        ax.set_xlabel(f"t / T (Eq. {26 if dim == 2 else 27})")
+    fig.suptitle(f"{dim}D drop, mode-2 signal a_x − a_⊥ as Δx falls\nrun (grey), damped-sine "
+                 "fit (blue dashed), Lamb's viscous envelope (red dotted)", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
 # ------------------------------------------------------------------------ Fig. 3
 def fig3_sigma(df, records):
     """Fig. 3: σ measured from the period against the pairwise-force strength s, with the

@@ -92,3 +92,26 @@ def test_period_convergence_draws_the_fit_and_a_run_only_the_fit_reads():
     assert np.any(np.isclose(xs, 1.04 * 40))
     assert ax.get_ylim()[0] < -0.0 and ax.get_ylim()[1] > 7.0
     plots.plt.close(fig)
+
+
+def test_drop_decay_figure_fits_each_record_and_names_what_it_cannot_fit():
+    """One panel per resolution: a damped record gets its fit's period and rate in the
+    title (here T = 2.2 against Eq. 26's 2.0: +10 %, γ = 0.4 = 80× Lamb's 0.005); a record
+    that only relaxes says so; symmetric and σ/χ runs are not drawn."""
+    t = np.linspace(0, 8, 241)
+    sig = 0.2 * np.exp(-0.4 * t) * np.cos(2 * np.pi * t / 2.2)
+    rec = {"t": list(t), "signal": list(sig), "R": 0.9, "period_exact": 2.0,
+           "decay_rate_exact": 0.005}
+    flat = dict(rec, signal=list(0.2 * np.exp(-t)))
+    df = pd.DataFrame({"run": ["a", "b", "sym", "slab"], "resolution": [40, 80, 40, 40],
+                       "numerics.h_ratio": [3.75] * 4, "dim": [2] * 4,
+                       "numerics.pressure_gradient": ["renormalised"] * 2
+                       + ["symmetric", "renormalised"],
+                       "fluid.sigma_model": ["kirkwood_buff"] * 3 + ["slab"]})
+    fig = plots.fig_drop_decay(df, {"a": {"oscillation": rec}, "b": {"oscillation": flat},
+                                    "sym": {"oscillation": rec}, "slab": {"oscillation": rec}})
+    titles = [ax.get_title() for ax in fig.axes]
+    assert len(titles) == 2
+    assert "fit T +10.0 ± 0.0 %" in titles[0] and "(80× Lamb)" in titles[0]
+    assert "A/Δx 80" in titles[1] and "no damped-sine fit" in titles[1]
+    plots.plt.close(fig)

@@ -116,6 +116,7 @@ def test_dry_run_of_default_target(workdir):
         assert f"\n{rule} " in out, f"rule {rule} not planned:\n{out[-3000:]}"
     for path in ("results/figures/quick/fig4_resolution.png",
                  "results/figures/quick/drop3d_convergence.png",
+                 "results/figures/quick/drop2d_decay.png",
                  "results/tables/quick/table1_rise.csv",
                  "results/figures/quick/stability_map.png",
                  "results/tables/quick/speed_accuracy.csv"):

@@ -13,6 +13,9 @@ OSCILLATION_FIGURES = {
     # period error against A/Δx, per h/Δx and pressure force (isph.plots)
     "drop3d_convergence": ["drop_3d"],
     "drop2d_convergence": ["drop_convergence"],
+    # the mode-2 signal with its damped-sine fit and Lamb's envelope, per A/Δx (isph.plots)
+    "drop3d_decay": ["drop_3d"],
+    "drop2d_decay": ["drop_convergence"],
 }
 for _fig, _studies in OSCILLATION_FIGURES.items():
     add_outputs(_studies, f"results/figures/{{suite}}/{_fig}.png")
