@@ -94,6 +94,16 @@ def test_oscillation_metric_recovers_period_sigma_and_decay(tmp_path):
     assert r["period_undamped_fit"] == pytest.approx(
         2 * math.pi / math.hypot(2 * math.pi / r["period_fit"], r["decay_rate_fit"]), rel=1e-9)
     assert r["fit_message"] == ""
+    # and so does the viscous + dry-friction fit (its period is the undamped one,
+    # 2π/√(ω² + γ²)); its γ and x_c trade against each other on the record's second
+    # harmonic (a_x − a_y is not exactly a damped cosine): measured γ 0.119 ± 0.036,
+    # x_c/R 0.0024 ± 0.0028, so both are checked within two of their errors
+    assert r["period_friction_fit"] == pytest.approx(
+        2 * math.pi / math.hypot(2 * math.pi / T, gamma), rel=0.005)
+    assert abs(r["friction_fit_rate"] - gamma) < 2 * r["friction_fit_rate_err"]
+    assert abs(r["friction_fit_band"]) < 2 * r["friction_fit_band_err"]
+    assert r["friction_fit_arrest_time"] is None
+    assert r["friction_fit_message"] == ""
 
 
 def test_oscillation_metric_overdamped(tmp_path):
@@ -112,6 +122,7 @@ def test_oscillation_metric_overdamped(tmp_path):
     assert r["period"] is None and r["sigma_measured"] is None
     assert r["period_message"]
     assert r["period_fit"] is None and r["decay_rate_fit"] is None and r["fit_message"]
+    assert r["period_friction_fit"] is None and r["friction_fit_message"]
     json.dumps(r)  # no NaN sneaks into the JSON
 
 

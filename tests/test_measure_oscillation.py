@@ -10,7 +10,8 @@ from hypothesis import strategies as st
 
 from isph.measure.laplace import centre_pressure, far_pressure, hole_centre, laplace_jump
 from isph.measure.oscillation import (OscillationNotMeasurable, damped_sine_fit, decay_rate,
-                                      drop_axes, equivalent_radius, lamb_decay_rate, oscillation_period,
+                                      drop_axes, equivalent_radius, friction_fit,
+                                      friction_oscillator, lamb_decay_rate, oscillation_period,
                                       overdamped, rayleigh_period, sigma_from_period)
 
 
@@ -306,6 +307,75 @@ def test_damped_sine_fit_refuses_too_short_a_record_and_bad_input():
         damped_sine_fit(t, np.where(t > 0.5, np.nan, 1.0))
     with pytest.raises(OscillationNotMeasurable, match="constant"):
         damped_sine_fit(t, np.ones_like(t))
+
+
+W_F = 2 * np.pi / 2.17  # the 2D drop's Eq. 26 period
+
+
+@pytest.mark.parametrize("gamma,xc,v0", [(0.2, 0.0, 0.0), (0.0, 0.02, 0.0), (0.1, 0.015, 0.0),
+                                         (0.3, 0.005, 0.0), (0.1, 0.015, 0.1),
+                                         (0.3, 0.005, -0.2)])
+def test_friction_fit_is_exact_on_its_model(gamma, xc, v0):
+    """Records of x'' + 2γx' + ω²x = −ω²x_c sign(x') from rest and from a moving start:
+    viscous only, dry only (it arrests at 5.4), mixed — ω, γ, x_c, v₀ and the arrest time
+    come back to 1e-8.  (The piecewise solution itself agrees with an RK4 integration of
+    the ODE to 2e-6, the integration's rest-point resolution; session 21, not kept.)"""
+    t = np.linspace(0, 8, 241)
+    y, stop = friction_oscillator(t, 0.2, W_F, gamma, xc, offset=1.8, v0=v0)
+    f = friction_fit(t, y, reference=1.8)
+    assert f.ok
+    assert f.period_undamped == pytest.approx(2 * np.pi / W_F, rel=1e-8)
+    assert f.rate == pytest.approx(gamma, abs=1e-8)
+    assert f.friction == pytest.approx(xc, abs=1e-8)
+    assert f.velocity == pytest.approx(v0, abs=1e-8)
+    assert f.amplitude == pytest.approx(0.2, rel=1e-8) and f.residual_rms < 1e-6
+    if np.isfinite(stop):
+        assert f.arrest_time == pytest.approx(stop, rel=1e-8)
+    else:
+        assert np.isnan(f.arrest_time)
+
+
+def test_a_damped_sine_misreads_a_dry_friction_decay():
+    """Pure dry friction (the extrema fall by 2x_c a half-cycle, the half-period stays π/ω):
+    the damped sine's undamped period reads 2.5 % long and misfits by 5 % of the amplitude;
+    the friction fit is exact."""
+    t = np.linspace(0, 8, 241)
+    y, _ = friction_oscillator(t, 0.2, W_F, 0.0, 0.02)
+    d = damped_sine_fit(t, y, reference=0.0)
+    assert d.period_undamped * W_F / (2 * np.pi) - 1 > 0.02 and d.residual_rms > 0.04
+    f = friction_fit(t, y, reference=0.0)
+    assert f.period_undamped == pytest.approx(2 * np.pi / W_F, rel=1e-8)
+
+
+@pytest.mark.parametrize("gamma,xc", [(0.1, 0.01), (0.0, 0.02)])
+def test_friction_fit_errors_cover_the_truth(gamma, xc):
+    """White noise of 1.5 % of the amplitude, 40 records: the undamped period and x_c within
+    two reported standard errors in ≥ 85 % of them (95 % for a Gaussian error; measured
+    92–97 % over 60)."""
+    rng = np.random.default_rng(0)
+    t = np.linspace(0, 8, 241)
+    clean, _ = friction_oscillator(t, 0.2, W_F, gamma, xc)
+    hit_T = hit_x = 0
+    for _ in range(40):
+        f = friction_fit(t, clean + 0.003 * rng.standard_normal(t.size), reference=0.0)
+        hit_T += abs(f.period_undamped - 2 * np.pi / W_F) < 2 * f.period_undamped_err
+        hit_x += abs(f.friction - xc) < 2 * f.friction_err
+    assert hit_T >= 34 and hit_x >= 34
+
+
+def test_friction_fit_refusals_and_bad_input():
+    t = np.linspace(0, 8, 241)
+    with pytest.raises(ValueError, match="gamma < omega"):
+        friction_oscillator(t, 0.2, 1.0, 1.5, 0.0)
+    with pytest.raises(ValueError, match="xc >= 0"):
+        friction_oscillator(t, 0.2, 1.0, 0.1, -0.01)
+    # dry friction that stops the drop after one half-cycle: too little to read
+    y, stop = friction_oscillator(t, 0.2, W_F, 0.0, 0.07)
+    assert stop < 2.17
+    f = friction_fit(t, y, reference=0.0, strict=False)
+    assert f.status == "insufficient" and np.isnan(f.period_undamped) and f.message
+    with pytest.raises(OscillationNotMeasurable):
+        friction_fit(t, 1.8 + 0.2 * oscillator(t, 3.0))
 
 
 def test_overdamped_ignores_small_noise_in_the_tail():

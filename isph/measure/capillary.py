@@ -112,6 +112,25 @@ def _damped_fit_keys(t, s, ex, period_nonlinear):
     return out
 
 
+def _friction_fit_keys(t, s, R, ex, period_nonlinear):
+    """measure_oscillation's period_friction_fit* / friction_fit_* keys."""
+    f = _osc.friction_fit(t, s, reference=0.0, strict=False)
+    if not f.ok:
+        return {"friction_fit_message": f.message}
+    out = {"period_friction_fit": _num(f.period_undamped),
+           "period_friction_fit_err": _num(f.period_undamped_err),
+           "period_friction_fit_error": _num(f.period_undamped / ex["period"] - 1.0),
+           "friction_fit_rate": _num(f.rate), "friction_fit_rate_err": _num(f.rate_err),
+           "friction_fit_band": _num(f.friction / R),
+           "friction_fit_band_err": _num(f.friction_err / R),
+           "friction_fit_arrest_time": _num(f.arrest_time),
+           "friction_fit_residual_rms": _num(f.residual_rms)}
+    if period_nonlinear is not None:
+        out["period_friction_fit_error_nonlinear"] = _num(f.period_undamped / period_nonlinear
+                                                          - 1.0)
+    return out
+
+
 def measure_oscillation(path):
     """Mode-2 oscillation of a drop against Rayleigh (Eqs. 26–27) and Lamb.
 
@@ -159,6 +178,18 @@ def measure_oscillation(path):
     decay_rate_fit, decay_rate_fit_err : the fit's γ [1/s];  decay_ratio_fit : over Lamb
     fit_residual_rms : the fit's rms misfit over its amplitude;  fit_message : why the
         fit's numbers are None, if they are
+    period_friction_fit, period_friction_fit_err : the undamped period 2π/ω of an
+        oscillator with viscous and dry (Coulomb) friction, fitted to the whole signal (:func:`~isph.measure.oscillation.friction_fit`) [s]: free of the
+        bias that a dry-friction decay puts in the damped sine's period and in the zero
+        crossings
+    period_friction_fit_error, period_friction_fit_error_nonlinear : against
+        period_exact, period_nonlinear
+    friction_fit_rate, friction_fit_rate_err : its viscous γ [1/s]
+    friction_fit_band, friction_fit_band_err : its dry-friction band x_c over R (each
+        half-cycle loses 2x_c of the signal; inside ±x_c the drop stays deformed)
+    friction_fit_arrest_time : when the fitted oscillator stops [s] (None: not within the
+        record);  friction_fit_residual_rms : its rms misfit over |x₀|
+    friction_fit_message : why the friction fit's numbers are None, if they are
     """
     from ..scenes.oscillating_drop import exact
     cfg, der, frames = _load(path)
@@ -184,13 +215,17 @@ def measure_oscillation(path):
             "period_halfcycle_error", "period_nonlinear", "period_error_nonlinear",
             "period_fit", "period_fit_err", "period_fit_error", "period_fit_error_nonlinear",
             "period_undamped_fit", "period_undamped_fit_err", "period_undamped_fit_error",
-            "decay_rate_fit", "decay_rate_fit_err", "decay_ratio_fit", "fit_residual_rms")
+            "decay_rate_fit", "decay_rate_fit_err", "decay_ratio_fit", "fit_residual_rms",
+            "period_friction_fit", "period_friction_fit_err", "period_friction_fit_error",
+            "period_friction_fit_error_nonlinear", "friction_fit_rate", "friction_fit_rate_err",
+            "friction_fit_band", "friction_fit_band_err", "friction_fit_arrest_time",
+            "friction_fit_residual_rms")
     out.update({k: None for k in keys})
     ratio = _nonlinear_ratio(cfg, dim)
     if ratio is not None:
         out["period_nonlinear"] = ratio * ex["period"]
     out["period_message"] = ""
-    out["fit_message"] = ""
+    out["fit_message"] = out["friction_fit_message"] = ""
     if len(t) >= 8:
         pr = _osc.oscillation_period(t, s, reference=0.0, strict=False)
         out["n_crossings"] = pr.n_crossings
@@ -215,6 +250,7 @@ def measure_oscillation(path):
             if ex["decay_rate"] > 0:
                 out["decay_ratio"] = _num(dr.rate / ex["decay_rate"])
         out.update(_damped_fit_keys(t, s, ex, out["period_nonlinear"]))
+        out.update(_friction_fit_keys(t, s, R, ex, out["period_nonlinear"]))
         out["overdamped"] = _osc.overdamped(t, s, reference=0.0)
         times, _ = _osc._crossings(t, s, 0.1)
         if times.size >= 2:
@@ -223,7 +259,7 @@ def measure_oscillation(path):
             out["period_halfcycle_error"] = th / ex["period"] - 1.0
     else:
         out["period_message"] = f"only {len(t)} frames: need at least 8"
-        out["fit_message"] = out["period_message"]
+        out["fit_message"] = out["friction_fit_message"] = out["period_message"]
         out["overdamped"] = None
     out.update(measure_status(path))
     return out

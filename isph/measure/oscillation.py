@@ -14,6 +14,9 @@ arrays with ``d = 2`` or ``3``; the last axis is vertical.
   Lamb reference.
 * :func:`damped_sine_fit` — period and decay rate together from one damped sine fitted to
   the whole record (reads strongly damped records that the FFT peak biases).
+* :func:`friction_fit`, :func:`friction_oscillator` — an oscillator with viscous and dry
+  (Coulomb) friction fitted to a record released at rest: tells an exponential decay
+  from the arithmetic one and the arrest of a medium with a yield stress.
 * :func:`overdamped` — does the signal fail to complete one oscillation (paper Fig. 4c)?
 
 A note on the mode-2 signal: a semi-axis a(t) of a drop oscillating in mode 2 goes through
@@ -726,6 +729,180 @@ def damped_sine_fit(t, signal, *, reference=None, detrend="constant", min_period
     return DampedFitResult("ok", T, T * sw / w, g, sg, T_u,
                            T_u * float(np.sqrt(max(var_wu, 0.0))) / w_u, A, phi, float(c),
                            float(np.sqrt(np.mean(res**2))) / A, infl, float(n_periods))
+
+
+@dataclass(frozen=True)
+class FrictionFitResult(_Status):
+    """An oscillator with viscous *and* dry (Coulomb) friction fitted to a record:
+    x'' + 2γx' + ω²x = −ω² x_c sign(x'), s(t) = c + x(t), x(t₀) = x₀, x'(t₀) = v₀.
+
+    status, message : as in :class:`DampedFitResult`
+    period_undamped, period_undamped_err : 2π/ω [s], the period without either friction
+        (dry friction does not change the half-period π/ω_d; viscous friction does)
+    period, period_err : 2π/ω_d, ω_d = √(ω² − γ²) [s]
+    rate, rate_err : the viscous γ [1/s]
+    friction, friction_err : x_c, in the signal's units — the half-width of the band in
+        which the dry friction holds the oscillator still; each half-cycle loses 2x_c of
+        amplitude to it (exactly, for γ = 0)
+    arrest_time : when the model stops inside ±x_c [s] (NaN if not within the record)
+    amplitude : |x₀|;  velocity : v₀;  offset : c (of the centred signal)
+    residual_rms : rms misfit over |x₀|;  error_inflation : as in :class:`DampedFitResult`
+    """
+
+    status: str
+    period_undamped: float
+    period_undamped_err: float
+    period: float
+    period_err: float
+    rate: float
+    rate_err: float
+    friction: float
+    friction_err: float
+    arrest_time: float
+    amplitude: float
+    velocity: float
+    offset: float
+    residual_rms: float
+    error_inflation: float
+    message: str = ""
+
+
+def friction_oscillator(t, x0, omega, gamma, xc, offset=0.0, v0=0.0, t0=None):
+    """The oscillator of :class:`FrictionFitResult` started from x₀ with velocity v₀ at t₀
+    (default t[0]), evaluated at t: from one rest point to the next, each stretch a damped
+    oscillation about the equilibrium shifted by x_c against the motion, until the
+    oscillator comes to rest inside ±x_c, where it stays.  Returns (s(t), arrest time or
+    NaN if it still moves at t[-1])."""
+    t = np.asarray(t, dtype=float)
+    t0 = float(t[0]) if t0 is None else float(t0)
+    omega, gamma, xc, v0 = float(omega), float(gamma), float(xc), float(v0)
+    if not (omega > 0 and 0 <= gamma < omega and xc >= 0):
+        raise ValueError("friction_oscillator needs omega > 0, 0 <= gamma < omega, xc >= 0, "
+                         f"got {omega!r}, {gamma!r}, {xc!r}")
+    wd = np.sqrt(omega * omega - gamma * gamma)
+    out = np.full(t.shape, float(x0))
+    xk, vk, tk = float(x0), v0, t0
+    while tk <= t[-1]:
+        if vk == 0.0 and abs(xk) <= xc:
+            out[t >= tk] = xk
+            return out + offset, tk
+        xeq = -np.sign(vk) * xc if vk != 0.0 else np.sign(xk) * xc
+        B = (omega * omega * (xk - xeq) + gamma * vk) / wd
+        # v ∝ v_k cos θ − B sin θ (θ = ω_d τ): the first θ > 0 where it vanishes
+        th = (0.5 * np.pi - np.arctan2(B, vk)) % np.pi
+        th = np.pi if th <= 1e-12 else th
+        dur = th / wd
+        sel = (t >= tk) & (t < tk + dur)
+        ph = wd * (t[sel] - tk)
+        A1 = (vk + gamma * (xk - xeq)) / wd
+        out[sel] = xeq + np.exp(-gamma * (t[sel] - tk)) * ((xk - xeq) * np.cos(ph)
+                                                          + A1 * np.sin(ph))
+        xk = xeq + np.exp(-gamma * dur) * ((xk - xeq) * np.cos(th) + A1 * np.sin(th))
+        vk, tk = 0.0, tk + dur
+    return out + offset, float("nan")
+
+
+def friction_fit(t, signal, *, reference=None, detrend="constant", min_periods=1.0,
+                 hysteresis=0.1, strict=True):
+    """Viscous rate γ, dry-friction band x_c and the undamped period 2π/ω of a record, from
+    one least-squares fit of :func:`friction_oscillator` (six parameters: x₀, v₀, c, ω, γ,
+    x_c) [s], [1/s].
+
+    Why: a damped sine (:func:`damped_sine_fit`) assumes a viscous, exponential decay.  A
+    medium with a yield stress damps like dry friction instead — the amplitude falls by
+    the same 2x_c each half-cycle and the motion stops (arrests) at a finite time inside
+    ±x_c, with the half-period unchanged — and a mixture of the two is told apart by the
+    shape of the decay: the extrema fall geometrically (viscous) or arithmetically (dry).
+    Started at rest from the first sample and from the damped-sine fit's start, each with
+    six mixtures of that fit's γ (x_c = 0) and a dry-friction guess (x_c half the mean
+    decrement of the extrema, γ = 0); the best of the twelve fits is kept.  Uncertainties as in
+    :func:`damped_sine_fit` (covariance of all six parameters, AR(1)-inflated).  The
+    model's residual is not smooth in x_c where the half-cycle of the arrest changes; the
+    errors are those of the local fit.
+
+    Needs what :func:`damped_sine_fit` needs; refuses (``strict``: raises
+    :class:`OscillationNotMeasurable`) a fit that reads γ ≥ ω or fewer than
+    ``min_periods`` periods before the arrest or the record's end.
+
+    Returns
+    -------
+    FrictionFitResult
+    """
+    t, y = _check_series(t, signal)
+    min_periods = float(_check_positive(min_periods, "min_periods"))
+    s = _centred(t, y, reference, detrend)
+    nan = float("nan")
+
+    def fail(msg):
+        if strict:
+            raise OscillationNotMeasurable(msg)
+        return FrictionFitResult("insufficient", *([nan] * 14), msg)
+
+    d = damped_sine_fit(t, s, reference=0.0, min_periods=min_periods, hysteresis=hysteresis,
+                        strict=False)
+    if not d.ok:
+        return fail(d.message)
+    w_u = 2.0 * np.pi / d.period_undamped
+    ex = decay_rate(t, s, reference=0.0, hysteresis=hysteresis, strict=False)
+    xc0 = 0.0
+    if ex.times.size >= 2:
+        xc0 = max(0.0, 0.5 * float(np.mean(-np.diff(np.abs(ex.amplitudes)))))
+    span = float(np.max(np.abs(s)))
+    # the damped sine's own start: x(0) and x'(0) of A e^(−γτ) cos(ωτ + φ) + c
+    w_d = 2.0 * np.pi / d.period
+    x0_d = d.amplitude * np.cos(d.phase)
+    v0_d = -d.amplitude * (d.rate * np.cos(d.phase) + w_d * np.sin(d.phase))
+
+    def model(p):
+        g = min(p[4], 0.99 * p[3])
+        return friction_oscillator(t, p[0], p[3], g, p[5], p[2], v0=p[1])[0]
+
+    vspan = span * 4.0 * w_u
+    lo = (-2.0 * span, -vspan, -span, 0.25 * w_u, 0.0, 0.0)
+    hi = (2.0 * span, vspan, span, 4.0 * w_u, 4.0 * w_u, span)
+    best = None
+    # starts: at rest from the first sample, and from the damped sine's start; each with six
+    # mixtures of its viscous rate and the dry-friction guess
+    for x0, v0 in ((float(s[0]) - d.offset, 0.0), (x0_d, v0_d)):
+        for fg, fx in ((1.0, 0.0), (0.0, 1.0), (0.5, 0.5), (0.0, 0.5), (0.5, 0.25),
+                       (0.25, 0.75)):
+            p0 = np.clip((x0, v0, d.offset, w_u, fg * d.rate, fx * xc0), lo, hi)
+            r = _optimize.least_squares(lambda p: model(p) - s, p0, bounds=(lo, hi),
+                                        x_scale=(span, vspan / 4.0, span, w_u, w_u, span),
+                                        diff_step=1e-6)
+            if r.success and (best is None or r.cost < best.cost):
+                best = r
+    if best is None:
+        return fail("friction-oscillator fit did not converge")
+    x0f, v0f, c, w, g, xc = (float(v) for v in best.x)
+    if g >= 0.99 * w:
+        return fail(f"viscous rate {g:.4g} >= angular frequency {w:.4g}: a relaxation")
+    _, t_stop = friction_oscillator(t, x0f, w, g, xc, c, v0=v0f)
+    wd = float(np.sqrt(w * w - g * g))
+    t_end = t[-1] if not np.isfinite(t_stop) else t_stop
+    if (t_end - t[0]) * wd / (2.0 * np.pi) < min_periods:
+        return fail(f"the fit oscillates for only {(t_end - t[0]) * wd / (2 * np.pi):.2f} "
+                    f"periods before it stops (< min_periods = {min_periods})")
+    res = best.fun
+    J = best.jac
+    dof = t.size - 6
+    if dof < 1:
+        return fail(f"{t.size} samples cannot fit six parameters with an error")
+    try:
+        cov = float(res @ res) / dof * np.linalg.pinv(J.T @ J)
+    except np.linalg.LinAlgError:
+        return fail("friction-oscillator fit is degenerate (singular Jacobian)")
+    r0 = res - res.mean()
+    rho1 = float(r0[1:] @ r0[:-1] / (r0 @ r0)) if np.any(r0 != 0) else 0.0
+    infl = float(np.sqrt((1.0 + min(max(rho1, 0.0), 0.95)) / (1.0 - min(max(rho1, 0.0), 0.95))))
+    sd = infl * np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    T_u, T = 2.0 * np.pi / w, 2.0 * np.pi / wd
+    # δω_d from δω, δγ and their covariance: ∂ω_d/∂ω = ω/ω_d, ∂ω_d/∂γ = −γ/ω_d
+    var_wd = ((w * sd[3]) ** 2 + (g * sd[4]) ** 2 - 2.0 * w * g * infl**2 * cov[3, 4]) / wd**2
+    return FrictionFitResult("ok", T_u, T_u * sd[3] / w, T,
+                             T * float(np.sqrt(max(var_wd, 0.0))) / wd, g, float(sd[4]), xc,
+                             float(sd[5]), float(t_stop), abs(x0f), v0f, c,
+                             float(np.sqrt(np.mean(res**2))) / abs(x0f), infl)
 
 
 def lamb_decay_rate(nu, R, dim):
