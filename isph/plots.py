@@ -177,8 +177,9 @@ def fig_period_convergence(df, records=None, target=None):
     against Rayleigh's linear period (Eq. 26 / 27) with the issue's ± ``target`` band,
     (b) against the nonlinear period of the same ellipse (``isph.drop_reference``), where
     a converged run should sit.  ``target`` defaults to the capillarity issue's 2 % (2D)
-    / 3 % (3D).  Where the table has them, the damped-sine fit's periods
-    (``oscillation.period_fit_error``, ± ``period_fit_err``) are drawn as crosses beside
+    / 3 % (3D).  Where the table has them, the undamped periods of the viscous +
+    dry-friction oscillator fitted to each record (``oscillation.period_friction_fit_error``,
+    ± ``period_friction_fit_err``; :func:`isph.measure.oscillation.friction_fit`) are drawn as crosses beside
     each point, also for a run whose zero crossings give no period.  Runs without any
     period (over-damped, unstable) are left out and named in the title."""
     d = _fill(df.copy(), {"numerics.pressure_gradient": "symmetric",
@@ -199,9 +200,9 @@ def fig_period_convergence(df, records=None, target=None):
             return np.full(len(d), np.nan)
         return _floats(d[name]) / (_floats(d[den]) if den else 1.0)
     d = d.assign(_lin=err_lin, _nl=err_nl, _unc=np.nan_to_num(unc),
-                 _fit=col("oscillation.period_fit_error"),
-                 _fit_nl=col("oscillation.period_fit_error_nonlinear"),
-                 _fit_unc=np.nan_to_num(col("oscillation.period_fit_err",
+                 _fit=col("oscillation.period_friction_fit_error"),
+                 _fit_nl=col("oscillation.period_friction_fit_error_nonlinear"),
+                 _fit_unc=np.nan_to_num(col("oscillation.period_friction_fit_err",
                                             "oscillation.period_exact")))
     any_period = np.isfinite(d["_lin"]) | np.isfinite(d["_fit"])
     missing = ([f"{r['run']}" + (f" ({r['class']})" if isinstance(r.get("class"), str) else "")
@@ -209,7 +210,7 @@ def fig_period_convergence(df, records=None, target=None):
     fit_only = ([f"A/Δx {_fmt(r['resolution'])}" for _, r in
                  d[np.isfinite(d["_fit"]) & ~np.isfinite(d["_lin"])].iterrows()]
                 if "resolution" in d else [])
-    fit_label = "damped-sine fit (×)"
+    fit_label = "friction-oscillator fit, undamped (×)"
     k = 0
     for form, marker in (("renormalised", "s"), ("symmetric", "o")):
         for model, ls in (("kirkwood_buff", "-"), ("slab", "--")):
@@ -280,11 +281,13 @@ def fig_drop_decay(df, records):
     """The drop's mode-2 signal a_x − mean(a_y, a_z) over R against t/T (Eq. 26 / 27), one
     panel per resolution (rows) and h/Δx (columns), renormalised pressure force with the
     Kirkwood–Buff s_ll only: the record (grey), the damped sine fitted to it (dashed,
-    :func:`isph.measure.oscillation.damped_sine_fit`, recomputed from the record) and the
+    :func:`isph.measure.oscillation.damped_sine_fit`, recomputed from the record), the
+    viscous + dry-friction oscillator fitted to it (dash-dot, :func:`isph.measure.
+    oscillation.friction_fit`: its undamped period T₀, γ, band x_c and arrest) and the
     envelope that Lamb's viscous rate would leave from the fit's start amplitude (dotted).
     Titles: the fit's period against Eq. 26 / 27 and its decay rate over Lamb's — where
     the numerical damping of the pair-force fluid shows as Δx falls."""
-    from .measure.oscillation import damped_sine_fit
+    from .measure.oscillation import damped_sine_fit, friction_fit
     d = _fill(df.copy(), {"numerics.pressure_gradient": "symmetric",
                           "fluid.sigma_model": "kirkwood_buff"})
     d = d[(d["numerics.pressure_gradient"] == "renormalised")
@@ -295,7 +298,7 @@ def fig_drop_decay(df, records):
         return fig
     hrs = sorted(d["numerics.h_ratio"].unique())
     res = sorted(d["resolution"].unique())
-    fig, axes = plt.subplots(len(res), len(hrs), figsize=(3.9 * len(hrs), 1.35 * len(res) + 0.6),
+    fig, axes = plt.subplots(len(res), len(hrs), figsize=(4.6 * len(hrs), 1.6 * len(res) + 0.8),
                              sharex=True, squeeze=False)
     dim = int(d["dim"].iloc[0]) if "dim" in d else 2
     for j, hr in enumerate(hrs):
@@ -310,17 +313,24 @@ def fig_drop_decay(df, records):
             ax.plot(t / T, s / R, color="0.7", lw=2.2)
             head = f"A/Δx {_fmt(r)}, h/Δx {_fmt(hr)}: "
             f = damped_sine_fit(t, s, reference=0.0, strict=False) if t.size >= 8 else None
+            g_l = m.get("decay_rate_exact") or 0.0
             if f is not None and f.ok:
                 tau = t - t[0]
-                ax.plot(t / T, (f.amplitude * np.exp(-f.rate * tau) * np.cos(
-                    2 * np.pi * tau / f.period + f.phase) + f.offset) / R, "C0--", lw=1.0)
-                g_l = m.get("decay_rate_exact") or 0.0
+                ax.plot(t / T, f.curve(t) / R, "C0--", lw=1.0)
                 env = f.amplitude * np.exp(-g_l * tau) / R
                 ax.plot(t / T, env, ":", color="C3", lw=0.9)
                 ax.plot(t / T, -env, ":", color="C3", lw=0.9)
-                ratio = f"{f.rate / g_l:.0f}× Lamb" if g_l > 0 else ""
-                head += (f"fit T {100 * (f.period / T - 1):+.1f} ± {100 * f.period_err / T:.1f} %,"
-                         f" γ {f.rate:.2g} ({ratio})")
+                ratio = f" ({f.rate / g_l:.0f}× Lamb)" if g_l > 0 else ""
+                head += (f"damped sine T {100 * (f.period / T - 1):+.1f} ± "
+                         f"{100 * f.period_err / T:.1f} %, γ {f.rate:.2g}{ratio}")
+                c = friction_fit(t, s, reference=0.0, strict=False)
+                if c.ok:
+                    ax.plot(t / T, c.curve(t) / R, "-.", color="C1", lw=1.0)
+                    stop = (f", stops at {c.arrest_time / T:.1f} T"
+                            if np.isfinite(c.arrest_time) else "")
+                    head += (f"\nfriction fit T₀ {100 * (c.period_undamped / T - 1):+.1f} ± "
+                             f"{100 * c.period_undamped_err / T:.1f} %, γ {c.rate:.2g}, "
+                             f"x_c/R {c.friction / R:.3f}{stop}")
             else:
                 head += "no damped-sine fit" + (f" ({f.message[:40]})" if f is not None else "")
             ax.set_title(head, fontsize=7)
@@ -329,8 +339,9 @@ def fig_drop_decay(df, records):
             ax.tick_params(labelsize=7)
     for ax in axes[-1]:
         ax.set_xlabel(f"t / T (Eq. {26 if dim == 2 else 27})")
-    fig.suptitle(f"{dim}D drop, mode-2 signal a_x − a_⊥ as Δx falls\nrun (grey), damped-sine "
-                 "fit (blue dashed), Lamb's viscous envelope (red dotted)", fontsize=8)
+    fig.suptitle(f"{dim}D drop, mode-2 signal a_x − a_⊥: run (grey), damped sine (blue --),\n"
+                 "viscous + dry friction (orange -.), Lamb's viscous envelope (red :)",
+                 fontsize=8)
     fig.tight_layout()
     return fig
 

@@ -246,6 +246,7 @@ def test_damped_sine_fit_is_exact_on_a_damped_oscillator(zeta, periods):
     assert f.rate == pytest.approx(2 * np.pi * zeta, rel=1e-9)
     assert f.offset == pytest.approx(0.0, abs=1e-9)
     assert f.residual_rms < 1e-9 and f.period_err < 1e-9
+    assert np.allclose(f.curve(t), 0.2 * oscillator(t, zeta), atol=1e-9)
     if zeta > 0.2:
         return  # the mean of a strongly damped record leaves too few crossings to seed
     g = damped_sine_fit(t, 1.8 + 0.2 * oscillator(t, zeta))  # mean removed: c takes the rest
@@ -328,7 +329,8 @@ def test_friction_fit_is_exact_on_its_model(gamma, xc, v0):
     assert f.rate == pytest.approx(gamma, abs=1e-8)
     assert f.friction == pytest.approx(xc, abs=1e-8)
     assert f.velocity == pytest.approx(v0, abs=1e-8)
-    assert f.amplitude == pytest.approx(0.2, rel=1e-8) and f.residual_rms < 1e-6
+    assert f.start == pytest.approx(0.2, rel=1e-8) and f.residual_rms < 1e-6
+    assert np.allclose(f.curve(t), y - 1.8, atol=1e-8)
     if np.isfinite(stop):
         assert f.arrest_time == pytest.approx(stop, rel=1e-8)
     else:

@@ -74,19 +74,19 @@ def test_wetting_figure_draws_each_wall_and_skips_runs_without_an_angle():
 
 
 def test_period_convergence_draws_the_fit_and_a_run_only_the_fit_reads():
-    """The damped-sine fit's periods are drawn as crosses; a run whose zero crossings give
-    no period but the fit does (an over-damped record with two crossings) is drawn, not
-    listed among the runs without a period."""
+    """The friction-oscillator fit's undamped periods are drawn as crosses; a run whose
+    zero crossings give no period but the fit does (an over-damped record with two
+    crossings) is drawn, not listed among the runs without a period."""
     d = _drop3d_table().assign(**{
-        "oscillation.period_fit_error": [0.055, 0.045, 0.02, 0.8, 0.05],
-        "oscillation.period_fit_error_nonlinear": [0.045, 0.035, 0.01, 0.78, 0.04],
-        "oscillation.period_fit_err": [0.009, 0.009, 0.036, 0.02, 0.009]})
+        "oscillation.period_friction_fit_error": [0.055, 0.045, 0.02, 0.8, 0.05],
+        "oscillation.period_friction_fit_error_nonlinear": [0.045, 0.035, 0.01, 0.78, 0.04],
+        "oscillation.period_friction_fit_err": [0.009, 0.009, 0.036, 0.02, 0.009]})
     fig = plots.fig_period_convergence(d)
     ax, axn = fig.axes[:2]
     assert "no period" not in axn.get_title()
     assert "fit only (no zero-crossing period): A/Δx 40" in axn.get_title()
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
-    assert "damped-sine fit (×)" in labels
+    assert "friction-oscillator fit, undamped (×)" in labels
     # run c's cross (+2 ± 2 %) sits beside A/Δx 40 on scale
     xs = np.concatenate([ln.get_xdata() for ln in ax.get_lines() if ln.get_marker() == "x"])
     assert np.any(np.isclose(xs, 1.04 * 40))
@@ -95,9 +95,10 @@ def test_period_convergence_draws_the_fit_and_a_run_only_the_fit_reads():
 
 
 def test_drop_decay_figure_fits_each_record_and_names_what_it_cannot_fit():
-    """One panel per resolution: a damped record gets its fit's period and rate in the
-    title (here T = 2.2 against Eq. 26's 2.0: +10 %, γ = 0.4 = 80× Lamb's 0.005); a record
-    that only relaxes says so; symmetric and σ/χ runs are not drawn."""
+    """One panel per resolution: a damped record gets its fits' periods and rate in the
+    title (here T = 2.2 against Eq. 26's 2.0: +10 %, γ = 0.4 = 80× Lamb's 0.005; the
+    friction fit's undamped 2π/√(ω² + γ²) +8.9 % with no dry friction); a record that only
+    relaxes says so; symmetric and σ/χ runs are not drawn."""
     t = np.linspace(0, 8, 241)
     sig = 0.2 * np.exp(-0.4 * t) * np.cos(2 * np.pi * t / 2.2)
     rec = {"t": list(t), "signal": list(sig), "R": 0.9, "period_exact": 2.0,
@@ -112,6 +113,7 @@ def test_drop_decay_figure_fits_each_record_and_names_what_it_cannot_fit():
                                     "sym": {"oscillation": rec}, "slab": {"oscillation": rec}})
     titles = [ax.get_title() for ax in fig.axes]
     assert len(titles) == 2
-    assert "fit T +10.0 ± 0.0 %" in titles[0] and "(80× Lamb)" in titles[0]
+    assert "damped sine T +10.0 ± 0.0 %" in titles[0] and "(80× Lamb)" in titles[0]
+    assert "friction fit T₀ +8.9 ± 0.0 %" in titles[0] and "x_c/R 0.000" in titles[0]
     assert "A/Δx 80" in titles[1] and "no damped-sine fit" in titles[1]
     plots.plt.close(fig)

@@ -575,7 +575,7 @@ class DampedFitResult(_Status):
         oscillator would have without its damping (exact for a linear dashpot,
         ẍ + 2γẋ + ω₀²x = 0, whose damped frequency is √(ω₀² − γ²))
     amplitude, phase, offset : A (≥ 0), φ [rad], c (of the centred signal: 0 when the
-        ``reference`` is the signal's equilibrium)
+        ``reference`` is the signal's equilibrium);  start_time : t₀
     residual_rms : rms of the residuals over A (the fit's misfit: particle noise, higher
         modes, the nonlinearity of a large amplitude)
     error_inflation : the factor the covariance errors were multiplied by for the
@@ -597,7 +597,14 @@ class DampedFitResult(_Status):
     residual_rms: float
     error_inflation: float
     n_periods: float
+    start_time: float = 0.0
     message: str = ""
+
+    def curve(self, t):
+        """The fitted damped sine at times t (same centring as the fitted signal)."""
+        tau = np.asarray(t, dtype=float) - self.start_time
+        return (self.amplitude * np.exp(-self.rate * tau)
+                * np.cos(2.0 * np.pi * tau / self.period + self.phase) + self.offset)
 
 
 def _damped_basis(tau, g, w):
@@ -654,7 +661,7 @@ def damped_sine_fit(t, signal, *, reference=None, detrend="constant", min_period
         if strict:
             raise OscillationNotMeasurable(msg)
         return DampedFitResult("insufficient", nan, nan, nan, nan, nan, nan, nan, nan, nan,
-                               nan, nan, nan, msg)
+                               nan, nan, nan, nan, msg)
 
     if not np.any(s != 0):
         return fail("signal is constant after centring: no oscillation")
@@ -728,7 +735,8 @@ def damped_sine_fit(t, signal, *, reference=None, detrend="constant", min_period
     var_wu = ((w * sw) ** 2 + (g * sg) ** 2 + 2.0 * w * g * cgw) / w_u**2
     return DampedFitResult("ok", T, T * sw / w, g, sg, T_u,
                            T_u * float(np.sqrt(max(var_wu, 0.0))) / w_u, A, phi, float(c),
-                           float(np.sqrt(np.mean(res**2))) / A, infl, float(n_periods))
+                           float(np.sqrt(np.mean(res**2))) / A, infl, float(n_periods),
+                           float(t[0]))
 
 
 @dataclass(frozen=True)
@@ -745,7 +753,7 @@ class FrictionFitResult(_Status):
         which the dry friction holds the oscillator still; each half-cycle loses 2x_c of
         amplitude to it (exactly, for γ = 0)
     arrest_time : when the model stops inside ±x_c [s] (NaN if not within the record)
-    amplitude : |x₀|;  velocity : v₀;  offset : c (of the centred signal)
+    start, velocity, start_time : x₀, v₀, t₀;  offset : c (of the centred signal)
     residual_rms : rms misfit over |x₀|;  error_inflation : as in :class:`DampedFitResult`
     """
 
@@ -759,12 +767,19 @@ class FrictionFitResult(_Status):
     friction: float
     friction_err: float
     arrest_time: float
-    amplitude: float
+    start: float
     velocity: float
+    start_time: float
     offset: float
     residual_rms: float
     error_inflation: float
     message: str = ""
+
+    def curve(self, t):
+        """The fitted oscillator at times t (same centring as the fitted signal)."""
+        return friction_oscillator(t, self.start, 2.0 * np.pi / self.period_undamped,
+                                   self.rate, self.friction, self.offset, v0=self.velocity,
+                                   t0=self.start_time)[0]
 
 
 def friction_oscillator(t, x0, omega, gamma, xc, offset=0.0, v0=0.0, t0=None):
@@ -836,7 +851,7 @@ def friction_fit(t, signal, *, reference=None, detrend="constant", min_periods=1
     def fail(msg):
         if strict:
             raise OscillationNotMeasurable(msg)
-        return FrictionFitResult("insufficient", *([nan] * 14), msg)
+        return FrictionFitResult("insufficient", *([nan] * 15), msg)
 
     d = damped_sine_fit(t, s, reference=0.0, min_periods=min_periods, hysteresis=hysteresis,
                         strict=False)
@@ -901,7 +916,7 @@ def friction_fit(t, signal, *, reference=None, detrend="constant", min_periods=1
     var_wd = ((w * sd[3]) ** 2 + (g * sd[4]) ** 2 - 2.0 * w * g * infl**2 * cov[3, 4]) / wd**2
     return FrictionFitResult("ok", T_u, T_u * sd[3] / w, T,
                              T * float(np.sqrt(max(var_wd, 0.0))) / wd, g, float(sd[4]), xc,
-                             float(sd[5]), float(t_stop), abs(x0f), v0f, c,
+                             float(sd[5]), float(t_stop), x0f, v0f, float(t[0]), c,
                              float(np.sqrt(np.mean(res**2))) / abs(x0f), infl)
 
 
