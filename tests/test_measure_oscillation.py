@@ -335,6 +335,9 @@ def test_friction_fit_is_exact_on_its_model(gamma, xc, v0):
         assert f.arrest_time == pytest.approx(stop, rel=1e-8)
     else:
         assert np.isnan(f.arrest_time)
+    # a parameter on its bound (no dry friction, no viscosity) has no error, not a zero one
+    assert np.isnan(f.friction_err) == (xc == 0) and np.isnan(f.rate_err) == (gamma == 0)
+    assert np.isfinite(f.period_undamped_err) and np.isfinite(f.period_err)
 
 
 def test_a_damped_sine_misreads_a_dry_friction_decay():

@@ -751,7 +751,8 @@ class FrictionFitResult(_Status):
     rate, rate_err : the viscous γ [1/s]
     friction, friction_err : x_c, in the signal's units — the half-width of the band in
         which the dry friction holds the oscillator still; each half-cycle loses 2x_c of
-        amplitude to it (exactly, for γ = 0)
+        amplitude to it (exactly, for γ = 0).  A parameter that ends on its bound (x_c = 0,
+        γ = 0) has error NaN
     arrest_time : when the model stops inside ±x_c [s] (NaN if not within the record)
     start, velocity, start_time : x₀, v₀, t₀;  offset : c (of the centred signal)
     residual_rms : rms misfit over |x₀|;  error_inflation : as in :class:`DampedFitResult`
@@ -911,9 +912,15 @@ def friction_fit(t, signal, *, reference=None, detrend="constant", min_periods=1
     rho1 = float(r0[1:] @ r0[:-1] / (r0 @ r0)) if np.any(r0 != 0) else 0.0
     infl = float(np.sqrt((1.0 + min(max(rho1, 0.0), 0.95)) / (1.0 - min(max(rho1, 0.0), 0.95))))
     sd = infl * np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    # a parameter that ends on a bound (x_c = 0: no dry friction; γ = 0) has no two-sided
+    # error: least_squares zeroes its Jacobian column there, so it gets NaN, not 0
+    sd[np.asarray(best.active_mask) != 0] = np.nan
     T_u, T = 2.0 * np.pi / w, 2.0 * np.pi / wd
     # δω_d from δω, δγ and their covariance: ∂ω_d/∂ω = ω/ω_d, ∂ω_d/∂γ = −γ/ω_d
-    var_wd = ((w * sd[3]) ** 2 + (g * sd[4]) ** 2 - 2.0 * w * g * infl**2 * cov[3, 4]) / wd**2
+    var_wd = (w * sd[3]) ** 2
+    if np.isfinite(sd[4]):  # γ on its bound 0 adds nothing (and has no error of its own)
+        var_wd += (g * sd[4]) ** 2 - 2.0 * w * g * infl**2 * cov[3, 4]
+    var_wd /= wd**2
     return FrictionFitResult("ok", T_u, T_u * sd[3] / w, T,
                              T * float(np.sqrt(max(var_wd, 0.0))) / wd, g, float(sd[4]), xc,
                              float(sd[5]), float(t_stop), x0f, v0f, float(t[0]), c,
