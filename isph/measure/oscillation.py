@@ -607,6 +607,18 @@ class DampedFitResult(_Status):
                 * np.cos(2.0 * np.pi * tau / self.period + self.phase) + self.offset)
 
 
+def _fit_covariance(J, res):
+    """(cov, inflation) of a least-squares fit with Jacobian J (n × k) and residuals res:
+    σ̂²(JᵀJ)⁺, σ̂² = |res|²/(n − k), and the factor √((1 + ρ₁)/(1 − ρ₁)) by which serially
+    correlated residuals (lag-1 autocorrelation ρ₁, clipped to [0, 0.95]) widen the
+    parameters' standard errors (AR(1) effective sample size)."""
+    cov = float(res @ res) / (res.size - J.shape[1]) * np.linalg.pinv(J.T @ J)
+    r0 = res - res.mean()
+    rho1 = float(r0[1:] @ r0[:-1] / (r0 @ r0)) if np.any(r0 != 0) else 0.0
+    rho1 = min(max(rho1, 0.0), 0.95)
+    return cov, float(np.sqrt((1.0 + rho1) / (1.0 - rho1)))
+
+
 def _damped_basis(tau, g, w):
     e = np.exp(-g * tau)
     return np.stack([e * np.cos(w * tau), e * np.sin(w * tau), np.ones_like(tau)], axis=1)
@@ -714,18 +726,12 @@ def damped_sine_fit(t, signal, *, reference=None, detrend="constant", min_period
     J = np.stack([e * np.cos(arg), -tau * A * e * np.cos(arg), -tau * A * e * np.sin(arg),
                   -A * e * np.sin(arg), np.ones_like(tau)], axis=1)
     res = (B @ np.array([C1, C2, c])) - s
-    dof = t.size - 5
-    if dof < 1:
+    if t.size <= 5:
         return fail(f"{t.size} samples cannot fit five parameters with an error")
-    s2 = float(res @ res) / dof
     try:
-        cov = s2 * np.linalg.inv(J.T @ J)
+        cov, infl = _fit_covariance(J, res)
     except np.linalg.LinAlgError:
         return fail("damped-sine fit is degenerate (singular Jacobian)")
-    r0 = res - res.mean()
-    rho1 = float(r0[1:] @ r0[:-1] / (r0 @ r0)) if np.any(r0 != 0) else 0.0
-    rho1 = min(max(rho1, 0.0), 0.95)
-    infl = float(np.sqrt((1.0 + rho1) / (1.0 - rho1)))
     sg, sw = (infl * float(np.sqrt(max(cov[i, i], 0.0))) for i in (1, 2))
     cgw = infl * infl * float(cov[1, 2])
     T = 2.0 * np.pi / w
@@ -901,16 +907,12 @@ def friction_fit(t, signal, *, reference=None, detrend="constant", min_periods=1
                     f"periods before it stops (< min_periods = {min_periods})")
     res = best.fun
     J = best.jac
-    dof = t.size - 6
-    if dof < 1:
+    if t.size <= 6:
         return fail(f"{t.size} samples cannot fit six parameters with an error")
     try:
-        cov = float(res @ res) / dof * np.linalg.pinv(J.T @ J)
+        cov, infl = _fit_covariance(J, res)
     except np.linalg.LinAlgError:
         return fail("friction-oscillator fit is degenerate (singular Jacobian)")
-    r0 = res - res.mean()
-    rho1 = float(r0[1:] @ r0[:-1] / (r0 @ r0)) if np.any(r0 != 0) else 0.0
-    infl = float(np.sqrt((1.0 + min(max(rho1, 0.0), 0.95)) / (1.0 - min(max(rho1, 0.0), 0.95))))
     sd = infl * np.sqrt(np.clip(np.diag(cov), 0.0, None))
     # a parameter that ends on a bound (x_c = 0: no dry friction; γ = 0) has no two-sided
     # error: least_squares zeroes its Jacobian column there, so it gets NaN, not 0
