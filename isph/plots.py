@@ -172,16 +172,17 @@ def fig2_radii(df2, rec2, df3=None, rec3=None):
 
 def fig_period_convergence(df, records=None, target=None):
     """Period error of the oscillating drop against the resolution A/Δx (log axis), one
-    line per h/Δx, pressure force and σ model (dashed, open: ``fluid.sigma_model: slab``), with the measurement's uncertainty (the
-    ``oscillation.period_err`` of the zero-crossing / FFT estimate) as error bars: (a)
-    against Rayleigh's linear period (Eq. 26 / 27) with the issue's ± ``target`` band,
-    (b) against the nonlinear period of the same ellipse (``isph.drop_reference``), where
-    a converged run should sit.  ``target`` defaults to the capillarity issue's 2 % (2D)
-    / 3 % (3D).  Where the table has them, the undamped periods of the viscous +
-    dry-friction oscillator fitted to each record (``oscillation.period_friction_fit_error``,
-    ± ``period_friction_fit_err``; :func:`isph.measure.oscillation.friction_fit`) are drawn as crosses beside
-    each point, also for a run whose zero crossings give no period.  Runs without any
-    period (over-damped, unstable) are left out and named in the title."""
+    line per h/Δx, pressure force and σ model (dashed, open: ``fluid.sigma_model:
+    slab``), with the measurement's uncertainty (the ``oscillation.period_err`` of the
+    zero-crossing / FFT estimate) as error bars: (a) against Rayleigh's linear period
+    (Eq. 26 / 27) with the issue's ± ``target`` band, (b) against the nonlinear period of
+    the same ellipse (``isph.drop_reference``), where a converged run should sit.
+    ``target`` defaults to the capillarity issue's 2 % (2D) / 3 % (3D).  Where the table
+    has them, the undamped periods of the viscous + dry-friction oscillator fitted to each
+    record (``oscillation.period_friction_fit_error`` ± ``period_friction_fit_err``;
+    :func:`isph.measure.oscillation.friction_fit`) are drawn as crosses beside each
+    point, also for a run whose zero crossings give no period.  Runs without any period
+    (over-damped, unstable) are left out and named in the title."""
     d = _fill(df.copy(), {"numerics.pressure_gradient": "symmetric",
                           "fluid.sigma_model": "kirkwood_buff"})
     dim = int(d["dim"].iloc[0]) if "dim" in d and len(d) else 2

@@ -179,9 +179,9 @@ def measure_oscillation(path):
     fit_residual_rms : the fit's rms misfit over its amplitude;  fit_message : why the
         fit's numbers are None, if they are
     period_friction_fit, period_friction_fit_err : the undamped period 2π/ω of an
-        oscillator with viscous and dry (Coulomb) friction, fitted to the whole signal (:func:`~isph.measure.oscillation.friction_fit`) [s]: free of the
-        bias that a dry-friction decay puts in the damped sine's period and in the zero
-        crossings
+        oscillator with viscous and dry (Coulomb) friction fitted to the whole signal
+        (:func:`~isph.measure.oscillation.friction_fit`) [s]: free of the bias that a
+        dry-friction decay puts in the damped sine's period and in the zero crossings
     period_friction_fit_error, period_friction_fit_error_nonlinear : against
         period_exact, period_nonlinear
     friction_fit_rate, friction_fit_rate_err : its viscous γ [1/s]
