@@ -281,7 +281,8 @@ def fig_period_convergence(df, records=None, target=None):
 def fig_drop_decay(df, records):
     """The drop's mode-2 signal a_x − mean(a_y, a_z) over R against t/T (Eq. 26 / 27), one
     panel per resolution (rows) and h/Δx (columns), renormalised pressure force with the
-    Kirkwood–Buff s_ll only: the record (grey), the damped sine fitted to it (dashed,
+    Kirkwood–Buff s_ll only (every run, its force named, where there is none): the
+    record (grey), the damped sine fitted to it (dashed,
     :func:`isph.measure.oscillation.damped_sine_fit`, recomputed from the record), the
     viscous + dry-friction oscillator fitted to it (dash-dot, :func:`isph.measure.
     oscillation.friction_fit`: its undamped period T₀, γ, band x_c and arrest) and the
@@ -291,11 +292,13 @@ def fig_drop_decay(df, records):
     from .measure.oscillation import damped_sine_fit, friction_fit
     d = _fill(df.copy(), {"numerics.pressure_gradient": "symmetric",
                           "fluid.sigma_model": "kirkwood_buff"})
-    d = d[(d["numerics.pressure_gradient"] == "renormalised")
-          & (d["fluid.sigma_model"] == "kirkwood_buff")]
+    ren = d[(d["numerics.pressure_gradient"] == "renormalised")
+            & (d["fluid.sigma_model"] == "kirkwood_buff")]
+    named = ren.empty  # no such runs (a quick suite): draw every run, its force named
+    d = d if named else ren
     if d.empty:
         fig, ax = plt.subplots(figsize=(4, 2))
-        _empty(ax, "no renormalised Kirkwood–Buff runs")
+        _empty(ax, "no runs")
         return fig
     hrs = sorted(d["numerics.h_ratio"].unique())
     res = sorted(d["resolution"].unique())
@@ -312,7 +315,8 @@ def fig_drop_decay(df, records):
                 continue
             t, s, R, T = _floats(m["t"]), _floats(m["signal"]), m["R"], m["period_exact"]
             ax.plot(t / T, s / R, color="0.7", lw=2.2)
-            head = f"A/Δx {_fmt(r)}, h/Δx {_fmt(hr)}: "
+            head = f"A/Δx {_fmt(r)}, h/Δx {_fmt(hr)}" + (
+                f" ({row['numerics.pressure_gradient'].iloc[0]}): " if named else ": ")
             f = damped_sine_fit(t, s, reference=0.0, strict=False) if t.size >= 8 else None
             g_l = m.get("decay_rate_exact") or 0.0
             if f is not None and f.ok:

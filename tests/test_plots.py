@@ -117,3 +117,14 @@ def test_drop_decay_figure_fits_each_record_and_names_what_it_cannot_fit():
     assert "friction fit T₀ +8.9 ± 0.0 %" in titles[0] and "x_c/R 0.000" in titles[0]
     assert "A/Δx 80" in titles[1] and "no damped-sine fit" in titles[1]
     plots.plt.close(fig)
+
+
+def test_drop_decay_figure_draws_every_run_where_none_is_renormalised():
+    t = np.linspace(0, 8, 241)
+    rec = {"t": list(t), "signal": list(0.2 * np.exp(-0.4 * t) * np.cos(2 * np.pi * t / 2.2)),
+           "R": 0.9, "period_exact": 2.0, "decay_rate_exact": 0.005}
+    df = pd.DataFrame({"run": ["sym"], "resolution": [16], "numerics.h_ratio": [2.5],
+                       "dim": [3]})
+    fig = plots.fig_drop_decay(df, {"sym": {"oscillation": rec}})
+    assert "(symmetric)" in fig.axes[0].get_title() and "damped sine T" in fig.axes[0].get_title()
+    plots.plt.close(fig)
