@@ -302,7 +302,7 @@ def fig_drop_decay(df, records):
         return fig
     hrs = sorted(d["numerics.h_ratio"].unique())
     res = sorted(d["resolution"].unique())
-    fig, axes = plt.subplots(len(res), len(hrs), figsize=(4.6 * len(hrs), 1.6 * len(res) + 0.8),
+    fig, axes = plt.subplots(len(res), len(hrs), figsize=(5.2 * len(hrs), 1.6 * len(res) + 0.8),
                              sharex=True, squeeze=False)
     dim = int(d["dim"].iloc[0]) if "dim" in d else 2
     for j, hr in enumerate(hrs):
