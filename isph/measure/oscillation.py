@@ -28,7 +28,7 @@ modules.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 from scipy import optimize as _optimize
@@ -246,6 +246,14 @@ def _centred(t, y, reference, detrend):
     return y - A @ coef
 
 
+def _centred_series(t, signal, reference, detrend, hysteresis):
+    """(t, s, hysteresis): the checked series centred on its equilibrium (:func:`_centred`)
+    and the checked Schmitt-trigger fraction — the common start of the period, decay, fit
+    and over-damping functions below."""
+    t, y = _check_series(t, signal)
+    return t, _centred(t, y, reference, detrend), _check_fraction(hysteresis, "hysteresis")
+
+
 def _check_fraction(value, name, lo=0.0, hi=1.0):
     v = float(_check_finite(value, name))
     if not lo <= v < hi:
@@ -385,11 +393,9 @@ def oscillation_period(t, signal, *, reference=None, detrend="constant", pad_fac
     -------
     PeriodResult
     """
-    t, y = _check_series(t, signal)
+    t, s, hysteresis = _centred_series(t, signal, reference, detrend, hysteresis)
     pad_factor = int(_check_positive(pad_factor, "pad_factor"))
     min_periods = float(_check_positive(min_periods, "min_periods"))
-    hysteresis = _check_fraction(hysteresis, "hysteresis")
-    s = _centred(t, y, reference, detrend)
     if not np.any(s != 0):
         return _insufficient("signal is constant after centring: no oscillation", strict)
     duration = t[-1] - t[0]
@@ -516,9 +522,7 @@ def decay_rate(t, signal, *, reference=None, detrend="constant", hysteresis=0.1,
 
     Parameters as in :func:`oscillation_period`.
     """
-    t, y = _check_series(t, signal)
-    hysteresis = _check_fraction(hysteresis, "hysteresis")
-    s = _centred(t, y, reference, detrend)
+    t, s, hysteresis = _centred_series(t, signal, reference, detrend, hysteresis)
     nan = float("nan")
 
     def fail(msg):
@@ -607,6 +611,14 @@ class DampedFitResult(_Status):
                 * np.cos(2.0 * np.pi * tau / self.period + self.phase) + self.offset)
 
 
+def _insufficient_fit(cls, msg, strict):
+    """Raise :class:`OscillationNotMeasurable` (``strict``) or return a ``cls`` fit result
+    with status 'insufficient', every number NaN and ``msg``."""
+    if strict:
+        raise OscillationNotMeasurable(msg)
+    return cls("insufficient", *([float("nan")] * (len(fields(cls)) - 2)), message=msg)
+
+
 def _fit_covariance(J, res):
     """(cov, inflation) of a least-squares fit with Jacobian J (n × k) and residuals res:
     σ̂²(JᵀJ)⁺, σ̂² = |res|²/(n − k), and the factor √((1 + ρ₁)/(1 − ρ₁)) by which serially
@@ -663,17 +675,11 @@ def damped_sine_fit(t, signal, *, reference=None, detrend="constant", min_period
     -------
     DampedFitResult
     """
-    t, y = _check_series(t, signal)
+    t, s, hysteresis = _centred_series(t, signal, reference, detrend, hysteresis)
     min_periods = float(_check_positive(min_periods, "min_periods"))
-    hysteresis = _check_fraction(hysteresis, "hysteresis")
-    s = _centred(t, y, reference, detrend)
-    nan = float("nan")
 
     def fail(msg):
-        if strict:
-            raise OscillationNotMeasurable(msg)
-        return DampedFitResult("insufficient", nan, nan, nan, nan, nan, nan, nan, nan, nan,
-                               nan, nan, nan, nan, msg)
+        return _insufficient_fit(DampedFitResult, msg, strict)
 
     if not np.any(s != 0):
         return fail("signal is constant after centring: no oscillation")
@@ -850,15 +856,11 @@ def friction_fit(t, signal, *, reference=None, detrend="constant", min_periods=1
     -------
     FrictionFitResult
     """
-    t, y = _check_series(t, signal)
+    t, s, hysteresis = _centred_series(t, signal, reference, detrend, hysteresis)
     min_periods = float(_check_positive(min_periods, "min_periods"))
-    s = _centred(t, y, reference, detrend)
-    nan = float("nan")
 
     def fail(msg):
-        if strict:
-            raise OscillationNotMeasurable(msg)
-        return FrictionFitResult("insufficient", *([nan] * 15), msg)
+        return _insufficient_fit(FrictionFitResult, msg, strict)
 
     d = damped_sine_fit(t, s, reference=0.0, min_periods=min_periods, hysteresis=hysteresis,
                         strict=False)
@@ -956,9 +958,7 @@ def overdamped(t, signal, *, reference=None, detrend="constant", hysteresis=0.1)
     ``hysteresis``·max|s|.  This is the paper's Fig. 4c criterion: for h/Δx < 2.75 the
     drop's axis "damps within the first oscillation itself".
     """
-    t, y = _check_series(t, signal)
-    hysteresis = _check_fraction(hysteresis, "hysteresis")
-    s = _centred(t, y, reference, detrend)
+    t, s, hysteresis = _centred_series(t, signal, reference, detrend, hysteresis)
     if not np.any(s != 0):
         return True
     times, direction = _crossings(t, s, hysteresis)
