@@ -189,18 +189,16 @@ def fig_period_convergence(df, records=None, target=None):
     eq = 26 if dim == 2 else 27
     target = (0.02 if dim == 2 else 0.03) if target is None else float(target)
     fig, axes = plt.subplots(1, 2, figsize=(7.6, 3.1))
-    err_lin = _floats(d["oscillation.period_error"]) if "oscillation.period_error" in d \
-        else _floats(d["error"])
-    err_nl = (_floats(d["oscillation.period_error_nonlinear"])
-              if "oscillation.period_error_nonlinear" in d else np.full(len(d), np.nan))
-    unc = (_floats(d["oscillation.period_err"]) / _floats(d["oscillation.period_exact"])
-           if {"oscillation.period_err", "oscillation.period_exact"} <= set(d.columns)
-           else np.zeros(len(d)))
+
     def col(name, den=None):
+        """Column ``name`` (over column ``den``) as floats, NaN where the table lacks it."""
         if name not in d or (den is not None and den not in d):
             return np.full(len(d), np.nan)
         return _floats(d[name]) / (_floats(d[den]) if den else 1.0)
-    d = d.assign(_lin=err_lin, _nl=err_nl, _unc=np.nan_to_num(unc),
+    err_lin = col("oscillation.period_error") if "oscillation.period_error" in d \
+        else _floats(d["error"])
+    d = d.assign(_lin=err_lin, _nl=col("oscillation.period_error_nonlinear"),
+                 _unc=np.nan_to_num(col("oscillation.period_err", "oscillation.period_exact")),
                  _fit=col("oscillation.period_friction_fit_error"),
                  _fit_nl=col("oscillation.period_friction_fit_error_nonlinear"),
                  _fit_unc=np.nan_to_num(col("oscillation.period_friction_fit_err",

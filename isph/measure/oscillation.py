@@ -15,8 +15,8 @@ arrays with ``d = 2`` or ``3``; the last axis is vertical.
 * :func:`damped_sine_fit` — period and decay rate together from one damped sine fitted to
   the whole record (reads strongly damped records that the FFT peak biases).
 * :func:`friction_fit`, :func:`friction_oscillator` — an oscillator with viscous and dry
-  (Coulomb) friction fitted to a record released at rest: tells an exponential decay
-  from the arithmetic one and the arrest of a medium with a yield stress.
+  (Coulomb) friction fitted to a record: tells an exponential decay from the arithmetic
+  one and the arrest of a medium with a yield stress.
 * :func:`overdamped` — does the signal fail to complete one oscillation (paper Fig. 4c)?
 
 A note on the mode-2 signal: a semi-axis a(t) of a drop oscillating in mode 2 goes through
@@ -650,7 +650,7 @@ def damped_sine_fit(t, signal, *, reference=None, detrend="constant", min_period
     sample, so it still reads a record with only two or three crossings.
 
     Uncertainties: the covariance of the five parameters from the Jacobian at the optimum,
-    σ̂²(JᵀJ)⁻¹ with σ̂² the residual variance, times ``error_inflation`` =
+    σ̂²(JᵀJ)⁺ with σ̂² the residual variance, times ``error_inflation`` =
     √((1 + ρ₁)/(1 − ρ₁)) for the residuals' lag-1 autocorrelation ρ₁ (clipped to
     [0, 0.95]): the misfit of a particle run is not white, and treating its samples as
     independent would understate the error (AR(1) effective sample size).  They are
@@ -732,8 +732,6 @@ def damped_sine_fit(t, signal, *, reference=None, detrend="constant", min_period
     J = np.stack([e * np.cos(arg), -tau * A * e * np.cos(arg), -tau * A * e * np.sin(arg),
                   -A * e * np.sin(arg), np.ones_like(tau)], axis=1)
     res = (B @ np.array([C1, C2, c])) - s
-    if t.size <= 5:
-        return fail(f"{t.size} samples cannot fit five parameters with an error")
     try:
         cov, infl = _fit_covariance(J, res)
     except np.linalg.LinAlgError:
@@ -909,8 +907,6 @@ def friction_fit(t, signal, *, reference=None, detrend="constant", min_periods=1
                     f"periods before it stops (< min_periods = {min_periods})")
     res = best.fun
     J = best.jac
-    if t.size <= 6:
-        return fail(f"{t.size} samples cannot fit six parameters with an error")
     try:
         cov, infl = _fit_covariance(J, res)
     except np.linalg.LinAlgError:
