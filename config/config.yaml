@@ -275,6 +275,12 @@ wetting:                       # macroscopic angle (cap fit; with gravity the Yo
          numerics.wall_pressure: deficit}
       - {dim: 2, wall.contact_angle_deg: 140, gravity: [0.0, -0.5],
          numerics.wall_pressure: deficit}
+      # 3D (h/dx 3, the 3D table's): R0/dx 16 against the table's 10 (45-115 deg) and
+      # 20 (ratios >= 1: 30 deg and below); t_end and frames as the table's rows
+      - {dim: 3, wall.contact_angle_deg: 30, resolution: 16, numerics.h_ratio: 3.0,
+         numerics.t_end: 8.0, output.every: 0.25}
+      - {dim: 3, wall.contact_angle_deg: 60, resolution: 16, numerics.h_ratio: 3.0,
+         numerics.t_end: 8.0, output.every: 0.25}
     runtime: 240
 
 capillary_rise:                # Table 1: rise in a 2D slot, theta = 30 deg

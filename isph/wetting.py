@@ -252,9 +252,10 @@ def sessile_config(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius
 
 
 def measure_row(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx=None,
-                t_end=None, overrides=None, bond=0.0):
+                t_end=None, overrides=None, bond=0.0, keep=None):
     """Run one calibration drop; the table row (status 'ok', or why not).  ``overrides``,
-    ``bond``: as for :func:`sessile_config`.  With gravity the row's macroscopic angle
+    ``bond``: as for :func:`sessile_config`; ``keep``: a folder to keep the run file in
+    (``sessile_d{dim}_hr{h/Δx}_{gradient}_{wall}_r{ratio}_n{R₀/Δx}_bo{Bond}.h5``; default: a temporary file, deleted).  With gravity the row's macroscopic angle
     (``angle_capfit``) is the Young–Laplace profile fit's
     (:func:`isph.measure.contact_angle.contact_angle_gravity_fit`), not the circle's."""
     from .measure.capillary import measure_contact_angle
@@ -267,6 +268,10 @@ def measure_row(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx
            "bond": float(bond)}
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "sessile.h5")
+        if keep is not None:
+            os.makedirs(keep, exist_ok=True)
+            out = os.path.join(keep, f"sessile_d{dim}_hr{float(h_ratio):g}_{pressure_gradient}_{wall_pressure}"
+                                     f"_r{float(ratio):g}_n{row['radius_dx']}_bo{float(bond):g}.h5")
         t0 = time.perf_counter()
         status, message, _ = run(cfg, out=out, progress=False)
         row["wall_s"] = round(time.perf_counter() - t0, 1)
@@ -324,6 +329,8 @@ def main(argv=None):
     ap.add_argument("--jobs", type=int, default=1, help="runs at once (one thread each)")
     ap.add_argument("--write", action="store_true", help="write the rows into the table")
     ap.add_argument("--table", default=str(TABLE), help="table path (default: %(default)s)")
+    ap.add_argument("--keep", default=None, metavar="DIR",
+                    help="keep each run's file in DIR (default: deleted after measuring)")
     a = ap.parse_args(argv)
     ratios = [float(s) for s in a.ratios.split(",") if s.strip()]
     if not ratios or any(not (0 < r <= 2) for r in ratios):
@@ -333,7 +340,7 @@ def main(argv=None):
     except ValueError as e:
         ap.error(f"--bond: {e}")
     jobs = [(a.dim, a.h_ratio, a.pressure_gradient, a.wall_pressure, r, a.radius_dx, a.t_end,
-             None, a.bond) for r in ratios]
+             None, a.bond, a.keep) for r in ratios]
     def collect(results):
         rows = []
         for row in results:
