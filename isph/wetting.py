@@ -49,18 +49,22 @@ enter the wall's top row at the contact line from ratio ≈ 0.93 on (4–10 at R
 particle whose PPE pressure is ≈ p_o.
 
 3D (h/Δx 3, renormalised, mirror wall; hemisphere of R₀/Δx = 10 relaxed to t = 8 on a
-square wall 5 R₀ wide, ≈ 2 min each on one core):
+square wall 5 R₀ wide, ≈ 2 min each on one core; ratios ≥ 1 at R₀/Δx = 20, 32–44 min):
 
-    s_ls/s_ll       0.6    0.7    0.8    0.85   0.9    0.925  0.95   0.975  1.0
-    cap fit        115.2  100.3   87.2   78.6   69.5   63.7   57.9   51.5   44.7
-    Eq. 24          78.5   66.4   53.1   45.6   36.9   31.8   25.8   18.2    0
+    s_ls/s_ll   0.6    0.7    0.8    0.85   0.9    0.925  0.95   0.975  1.0*   1.025* 1.05*  1.075*
+    cap fit    115.2  100.3   87.2   78.6   69.5   63.7   57.9   51.5   45.4   38.0   29.9   17.3
+    Eq. 24      78.5   66.4   53.1   45.6   36.9   31.8   25.8   18.2    0
 
-(0.5 detaches; the 0.6 drop still rocks, ± 4.6°.)  The same picture as in 2D, ≈ 5°
-less wetting at a given ratio: Eq. 24's 60° (0.75) gives a cap of 94.6° at R₀/Δx 8.
-Below ≈ 45° the 3D cap at R₀/Δx 10 is thinner than the kernel (30°: 0.45 R₀ = 4.5 Δx
-against 2h = 6 Δx), so 3D's 30° needs rows at R₀/Δx ≳ 25, not measured.  In 3D the
-contact line sinks into the wall lattice's hollows at 0.94 (60°): 84–140 of 1,088
-liquid particles more than Δx/2 below the wall plane at R₀/Δx 8; none at 0.78 (90°).
+(* R₀/Δx = 20; 0.5 detaches; the 0.6 drop still rocks, ± 4.6°.)  The same picture as in
+2D, ≈ 5° less wetting at a given ratio: Eq. 24's 60° (0.75) gives a cap of 94.6° at R₀/Δx
+8, 93.5° at 16.  Below ≈ 45° the 3D cap at R₀/Δx 10 is thinner than the kernel (30°:
+0.45 R₀ = 4.5 Δx against 2h = 6 Δx), hence the R₀/Δx = 20 rows; where the two sizes meet
+they agree (1.0: 44.7° at R₀/Δx 10, the row this one replaced; 45.4° at 20).  Those drops
+spread past their final angle and recoil (1.05: 26.2° at t = 2, 29.9 ± 0.06° for t ≥ 6),
+so their angle is reached by a receding contact line.  In 3D the contact line sinks into
+the wall lattice's hollows from ≈ 0.94 (60°) on: 84–140 of 1,088 liquid particles more
+than Δx/2 below the wall plane at R₀/Δx 8 (44–68 at 16; 264–340 at 16 for 30°, 1.05);
+none at 0.78 (90°).
 
 Dewetting angles need gravity (as in the paper's §3.2) and a wall that holds the drop.
 The mirror wall lets a drop go below s_ls/s_ll ≈ 0.5 (≈ 125°; at ρgR₀²/σ = 0.5 too:
@@ -89,14 +93,17 @@ Rows are written by
         --ratios 1.0,1.04,1.08 --radius-dx 40 --jobs 2 --write
 
     python -m isph.wetting --dim 3 --h-ratio 3 --pressure-gradient renormalised \
-        --ratios 0.5,0.6,0.7,0.8,0.85,0.9,0.925,0.95,0.975,1.0 --jobs 2 --write
+        --ratios 0.5,0.6,0.7,0.8,0.85,0.9,0.925,0.95,0.975 --jobs 2 --write
+    python -m isph.wetting --dim 3 --h-ratio 3 --pressure-gradient renormalised \
+        --ratios 1.0,1.025,1.05,1.075 --radius-dx 20 --jobs 2 --write
 
     python -m isph.wetting --dim 2 --h-ratio 3.75 --wall-pressure deficit \
         --ratios 0.5,0.6,0.7,0.8,0.9,1.0 --write
     python -m isph.wetting --dim 2 --h-ratio 3.75 --wall-pressure deficit --bond 0.5 \
         --ratios 0.25,0.27,0.28,0.3,0.35,0.4 --write
 
-(one sessile run per ratio; 2D ≈ 25 s each on one core at R₀/Δx = 20, ≈ 5 min at 40);
+(one sessile run per ratio; 2D ≈ 25 s each on one core at R₀/Δx = 20, ≈ 5 min at 40;
+``--keep DIR`` keeps the run files);
 ``snakemake --cores 2 wetting_calibration`` reruns every row of the shipped table and
 compares (workflow/rules/wetting.smk).
 """

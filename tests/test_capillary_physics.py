@@ -258,7 +258,8 @@ def calibrated_3d(tmp_path_factory):
 @pytest.mark.parametrize("theta", [60.0, 90.0])
 def test_calibrated_wetting_3d_gives_the_macroscopic_angle(calibrated_3d, theta):
     """3D sessile drop (the issue's 3D rows are 30° and 60°; 30° needs a cap taller than
-    the force range, R₀/Δx ≳ 25, not run here): cap fit within 3° of θ with the 3D
+    the force range, R₀/Δx ≳ 16, ≈ 9 min: run by the wetting paper suite, 29.15° at
+    R₀/Δx 16, README): cap fit within 3° of θ with the 3D
     calibration (s_ls/s_ll 0.941 for 60°, 0.778 for 90°; Eq. 24: 0.75, 0.5).  Measured
     57.5 ± 2.0° and 90.4 ± 1.1° (late mean ± sd)."""
     r = calibrated_3d[theta]

@@ -107,6 +107,18 @@ def test_shipped_table_is_monotone_and_gives_more_wetting_for_smaller_angles():
             assert wetting.ratio_for_angle(th, **kw) > capillary.solid_strength(1.0, th)
 
 
+def test_shipped_table_covers_the_issue_angles_on_the_renormalised_mirror_wall():
+    """Issue 3's sessile angles: 30°, 60°, 90° (2D, h/Δx 3.75, and 3D, h/Δx 3); each
+    ratio lies between the tabulated rows that bracket it (none extrapolated)."""
+    for dim, h in ((2, 3.75), (3, 3.0)):
+        kw = dict(dim=dim, h_ratio=h, pressure_gradient="renormalised", wall_pressure="mirror")
+        ratio, c = wetting.curve(**kw)
+        for th in (30.0, 60.0, 90.0):
+            r = wetting.ratio_for_angle(th, **kw)
+            k = np.searchsorted(c, math.cos(math.radians(th)))
+            assert 0 < k < len(c) and ratio[k - 1] <= r <= ratio[k], (dim, th)
+
+
 def test_film_scene_is_a_periodic_layer_on_the_wall():
     cfg = config.resolve({"scene": "sessile_drop", "geometry": {"shape": "film"}})
     der = derive(cfg)
