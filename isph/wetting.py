@@ -262,7 +262,8 @@ def measure_row(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx
                 t_end=None, overrides=None, bond=0.0, keep=None):
     """Run one calibration drop; the table row (status 'ok', or why not).  ``overrides``,
     ``bond``: as for :func:`sessile_config`; ``keep``: a folder to keep the run file in
-    (``sessile_d{dim}_hr{h/Δx}_{gradient}_{wall}_r{ratio}_n{R₀/Δx}_bo{Bond}.h5``; default: a temporary file, deleted).  With gravity the row's macroscopic angle
+    (``sessile_d{dim}_hr{h/Δx}_{gradient}_{wall}_r{ratio}_n{R₀/Δx}_bo{Bond}.h5``;
+    default: a temporary file, deleted).  With gravity the row's macroscopic angle
     (``angle_capfit``) is the Young–Laplace profile fit's
     (:func:`isph.measure.contact_angle.contact_angle_gravity_fit`), not the circle's."""
     from .measure.capillary import measure_contact_angle
@@ -273,12 +274,12 @@ def measure_row(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx
            "wall_pressure": wall_pressure, "ratio": float(ratio),
            "radius_dx": int(round(1.0 / cfg["numerics.dx"])), "t_end": cfg["numerics.t_end"],
            "bond": float(bond)}
+    name = (f"sessile_d{dim}_hr{float(h_ratio):g}_{pressure_gradient}_{wall_pressure}"
+            f"_r{float(ratio):g}_n{row['radius_dx']}_bo{float(bond):g}.h5")
+    if keep is not None:
+        os.makedirs(keep, exist_ok=True)
     with tempfile.TemporaryDirectory() as tmp:
-        out = os.path.join(tmp, "sessile.h5")
-        if keep is not None:
-            os.makedirs(keep, exist_ok=True)
-            out = os.path.join(keep, f"sessile_d{dim}_hr{float(h_ratio):g}_{pressure_gradient}_{wall_pressure}"
-                                     f"_r{float(ratio):g}_n{row['radius_dx']}_bo{float(bond):g}.h5")
+        out = os.path.join(tmp if keep is None else keep, name)
         t0 = time.perf_counter()
         status, message, _ = run(cfg, out=out, progress=False)
         row["wall_s"] = round(time.perf_counter() - t0, 1)
