@@ -340,7 +340,10 @@ def main(argv=None):
     ap.add_argument("--keep", default=None, metavar="DIR",
                     help="keep each run's file in DIR (default: deleted after measuring)")
     a = ap.parse_args(argv)
-    ratios = [float(s) for s in a.ratios.split(",") if s.strip()]
+    try:
+        ratios = [float(s) for s in a.ratios.split(",") if s.strip()]
+    except ValueError:
+        ap.error(f"--ratios: comma-separated numbers needed, got {a.ratios!r}")
     if not ratios or any(not (0 < r <= 2) for r in ratios):
         ap.error("--ratios: values in (0, 2] needed")
     try:

@@ -163,6 +163,9 @@ def test_calibration_run_with_gravity_into_the_wall():
             wetting.sessile_config(2, 3.75, "renormalised", "mirror", 0.3, bond=bad)
     with pytest.raises(SystemExit):
         wetting.main(["--ratios", "0.3", "--bond", "-1"])
+    for bad in ("1.0,x", "-1", "nan"):
+        with pytest.raises(SystemExit):
+            wetting.main(["--ratios", bad])
 
 
 def test_angle_calibrated_under_gravity_needs_gravity(tmp_path):
