@@ -262,8 +262,7 @@ def measure_row(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx
                 t_end=None, overrides=None, bond=0.0, keep=None):
     """Run one calibration drop; the table row (status 'ok', or why not).  ``overrides``,
     ``bond``: as for :func:`sessile_config`; ``keep``: a folder to keep the run file in
-    (``sessile_d{dim}_hr{h/Δx}_{gradient}_{wall}_r{ratio}_n{R₀/Δx}_bo{Bond}.h5``;
-    default: a temporary file, deleted).  With gravity the row's macroscopic angle
+    (``sessile_`` + :func:`row_name` + ``.h5``; default: a temporary file, deleted).  With gravity the row's macroscopic angle
     (``angle_capfit``) is the Young–Laplace profile fit's
     (:func:`isph.measure.contact_angle.contact_angle_gravity_fit`), not the circle's."""
     from .measure.capillary import measure_contact_angle
@@ -274,8 +273,7 @@ def measure_row(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx
            "wall_pressure": wall_pressure, "ratio": float(ratio),
            "radius_dx": int(round(1.0 / cfg["numerics.dx"])), "t_end": cfg["numerics.t_end"],
            "bond": float(bond)}
-    name = (f"sessile_d{dim}_hr{float(h_ratio):g}_{pressure_gradient}_{wall_pressure}"
-            f"_r{float(ratio):g}_n{row['radius_dx']}_bo{float(bond):g}.h5")
+    name = f"sessile_{row_name(row)}.h5"
     if keep is not None:
         os.makedirs(keep, exist_ok=True)
     with tempfile.TemporaryDirectory() as tmp:
@@ -296,6 +294,15 @@ def measure_row(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx
     row["angle_paper"] = m.get("angle_paper_late_mean")
     row["standoff"] = m.get("wall_standoff")
     return row
+
+
+def row_name(r):
+    """A row's run as a file-name stem, every setting that makes the run in it:
+    ``d{dim}_hr{h/Δx}_{gradient}_{wall}_r{ratio}_n{R₀/Δx}_t{t_end}_bo{Bond}`` (the kept
+    run files, the ``wetting_calibration`` rule's row files)."""
+    return (f"d{int(r['dim'])}_hr{float(r['h_ratio']):g}_{r['pressure_gradient']}"
+            f"_{r['wall_pressure']}_r{float(r['ratio']):g}_n{int(r['radius_dx'])}"
+            f"_t{float(r['t_end']):g}_bo{float(r['bond']):g}")
 
 
 def row_key(r):

@@ -187,13 +187,13 @@ def test_angle_calibrated_under_gravity_needs_gravity(tmp_path):
         wetting.ratio_for_angle(140.0, **KEY, path=p, gravity=[0.0, -0.5]))
 
 
-def test_calibration_run_files_are_kept_on_request(tmp_path, capsys):
+def test_calibration_run_files_are_kept_on_request(tmp_path):
     keep = tmp_path / "runs"
     table = tmp_path / "wet.csv"
     wetting.main(["--ratios", "0.9", "--radius-dx", "5", "--t-end", "0.25", "--keep",
                   str(keep), "--write", "--table", str(table)])
     (f,) = keep.glob("*.h5")
-    assert f.name == "sessile_d2_hr3.75_renormalised_mirror_r0.9_n5_bo0.h5"
+    assert f.name == "sessile_d2_hr3.75_renormalised_mirror_r0.9_n5_t0.25_bo0.h5"
     from isph.io import read_last_frame
     assert read_last_frame(f).t == pytest.approx(0.25)
     (row,) = wetting.read_table(table)

@@ -54,10 +54,8 @@ from isph import wetting as _wet  # noqa: E402
 
 WET_ROW = ("results/wetting_calibration/rows/"
            "d{dim}_hr{h_ratio}_{gradient}_{wall}_r{ratio}_n{radius_dx}_t{t_end}_bo{bond}.csv")
-WET_ROWS = [WET_ROW.format(dim=int(r["dim"]), h_ratio=f"{r['h_ratio']:g}",
-                           gradient=r["pressure_gradient"], wall=r["wall_pressure"],
-                           ratio=f"{r['ratio']:g}", radius_dx=int(r["radius_dx"]),
-                           t_end=f"{r['t_end']:g}", bond=f"{r['bond']:g}")
+# (the stem is isph.wetting.row_name's; WET_ROW spells the same fields as wildcards)
+WET_ROWS = [f"results/wetting_calibration/rows/{_wet.row_name(r)}.csv"
             for r in _wet.read_table()]
 
 
