@@ -186,7 +186,8 @@ CORE: dict[str, Param] = {
                              "same particles, isph/packing.py)", choices=("lattice", "relaxed")),
     "initial.seed": Param(0, "int", "-", "random seed of initial.packing relaxed", lo=0),
     # output
-    "output.every": Param(None, "float", "s", "simulated time between frames", lo=0, lo_open=True),
+    "output.every": Param(None, "float", "s", "simulated time between frames (t_end off "
+                          "the grid: also a last frame at t_end)", lo=0, lo_open=True),
     "output.progress": Param(True, "bool", "-", "progress line on stderr"),
 }
 

@@ -14,6 +14,8 @@ Each step (paper Eqs. 4–10):
 6. **Correct** u^{n+1} = u** − Δt ∇p/ρ (so ∇·u^{n+1} = 0); f^{n+1} = a*^{n+1} − ∇p/ρ.
 7. **Advance** time; stability guard; frame output.  ``bodies.stop_reason()`` (if
    it returns a message) ends the run early with status ``ok`` after a last frame.
+   Frames are written at t = k·``output.every`` and, when ``t_end`` is off that grid,
+   once more at ``t_end`` (a resumed run then goes on to the grid's next frame).
    After each frame the fluid particles are re-sorted in memory for locality
    (``numerics.reorder``, :mod:`isph.ordering`); frames are written in id order.
 
@@ -383,9 +385,13 @@ class Simulation:
         if self.writer is not None and nframes == 0:
             self.writer.write_frame(self.frame())
             nframes = 1
-        next_out = nframes * every
-        status, message = "ok", ""
         eps_t = 1e-9 * every
+        # the next frame on the grid k·every after the state's time (a run resumed from
+        # a final frame off the grid, t_end not a whole number of frames, goes on to the
+        # grid's next frame; on the grid this is the frame count times every)
+        next_out = (math.floor(st.t / every + 1e-6) + 1) * every
+        last_out = st.t if nframes else -math.inf  # time of the last frame written
+        status, message = "ok", ""
         try:
             while st.t < t_end - eps_t:
                 if st.step >= cfg["numerics.max_steps"]:
@@ -425,7 +431,9 @@ class Simulation:
                     if self.writer is not None:
                         self.writer.write_frame(self.frame())
                         _fault_injection(self.writer.n_frames())
-                    next_out += every
+                    last_out = st.t
+                    if st.t >= next_out - eps_t:
+                        next_out += every
                     # a run resumed from this frame starts with a fresh AMG hierarchy:
                     # so does this one (bitwise resumes)
                     self.ppe.reset_preconditioner()
@@ -440,6 +448,10 @@ class Simulation:
                 if stop:
                     message = f"stopped early: {stop}"
                     break
+            # t_end off the frame grid: its state is the last frame
+            if self.writer is not None and st.t > last_out + eps_t:
+                self._flush_log()
+                self.writer.write_frame(self.frame())
         except Unstable as e:
             status, message = "unstable", str(e)
         except PressureSolveError as e:

@@ -147,6 +147,22 @@ def test_resume_extends_t_end_bitwise(tmp_path):
     assert np.array_equal(read_meta(full)["log"]["t"], meta["log"]["t"])
 
 
+def test_t_end_off_the_frame_grid_is_the_last_frame_and_resumes_on_the_grid(tmp_path):
+    """t_end not a whole number of output.every: the state at t_end is written as the
+    last frame (it used to be dropped), and a run resumed from it to a longer t_end
+    writes its next frame on the grid, not one frame late."""
+    from isph.run import run
+    out = tmp_path / "r.h5"
+    assert run(_cfg(**{"numerics.t_end": 0.0036}), out=str(out), progress=False)[0] == "ok"
+    t = [f.t for f in read_frames(out)]
+    assert np.allclose(t, [0.0, 0.0015, 0.003, 0.0036], rtol=0, atol=1e-12), t
+    assert read_meta(out)["log"]["t"][-1] == pytest.approx(0.0036, abs=1e-12)
+    assert run(_cfg(), out=str(out), resume=True, progress=False)[0] == "ok"
+    t = [f.t for f in read_frames(out)]
+    assert np.allclose(t, [0.0, 0.0015, 0.003, 0.0036, 0.0045, 0.006, 0.0075], rtol=0,
+                       atol=1e-12), t
+
+
 def test_resume_refuses_a_lower_t_end_and_names_changed_keys(tmp_path):
     from isph.io import ResumeError
     from isph.run import run

@@ -108,7 +108,7 @@ def test_config_is_valid_and_has_both_suites():
 
 
 def test_dry_run_of_default_target(workdir):
-    rc, out = smk(["-n"], workdir, timeout=180)
+    rc, out = smk(["-n", "-p"], workdir, timeout=180)
     assert rc == 0, out[-3000:]
     for rule in ("run", "measure", "table", "fig_oscillation", "fig_contact", "table1_rise",
                  "fig_stability", "fig_free_surface", "speed_accuracy", "fig_engine",
@@ -121,6 +121,15 @@ def test_dry_run_of_default_target(workdir):
                  "results/figures/quick/stability_map.png",
                  "results/tables/quick/speed_accuracy.csv"):
         assert path in out, path
+    # drop runs set in periods / frames_per_period end on their frame grid, so that the
+    # last frame is the last period's (a t_end rounded on its own missed it by a hair)
+    import re
+    drops = [c for c in out.splitlines() if "oscillating_drop" in c and "isph.cli run" in c]
+    assert drops
+    for c in drops:
+        t_end = float(re.search(r"numerics\.t_end=([0-9.e+-]+)", c).group(1))
+        every = float(re.search(r"output\.every=([0-9.e+-]+)", c).group(1))
+        assert abs(t_end / every - round(t_end / every)) < 1e-9, c
 
 
 def test_tiny_end_to_end(workdir):

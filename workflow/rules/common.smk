@@ -138,10 +138,17 @@ def _in_periods(study, sets):
     periods = sets.pop("periods", None)
     fpp = sets.pop("frames_per_period", None)
     T = _period(study, tuple((k, sets[k]) for k in PERIOD_KEYS if k in sets))
-    if periods is not None:
-        sets["numerics.t_end"] = float(f"{periods * T:.6g}")
     if fpp is not None:
         sets["output.every"] = float(f"{T / fpp:.6g}")
+    if periods is not None:
+        n = periods * fpp if fpp is not None else None
+        if n is not None and abs(n - round(n)) < 1e-9:
+            # a whole number of frames: t_end on the frame grid exactly (rounded on
+            # its own it fell a hair before the last frame, which was then not written,
+            # or a hair after it, a sliver of a step)
+            sets["numerics.t_end"] = round(n) * sets["output.every"]
+        else:
+            sets["numerics.t_end"] = float(f"{periods * T:.6g}")
 
 
 def run_table(study, suite):
