@@ -110,6 +110,7 @@ compares (workflow/rules/wetting.smk).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import os
 import sys
@@ -262,8 +263,9 @@ def measure_row(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx
                 t_end=None, overrides=None, bond=0.0, keep=None):
     """Run one calibration drop; the table row (status 'ok', or why not).  ``overrides``,
     ``bond``: as for :func:`sessile_config`; ``keep``: a folder to keep the run file in
-    (``sessile_`` + :func:`row_name` + ``.h5``; default: a temporary file, deleted).  With gravity the row's macroscopic angle
-    (``angle_capfit``) is the Young–Laplace profile fit's
+    (``sessile_`` + :func:`row_name` + ``.h5``; default: a temporary file, deleted).
+    With gravity the row's macroscopic angle (``angle_capfit``) is the Young–Laplace
+    profile fit's
     (:func:`isph.measure.contact_angle.contact_angle_gravity_fit`), not the circle's."""
     from .measure.capillary import measure_contact_angle
     from .run import run
@@ -276,8 +278,9 @@ def measure_row(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx
     name = f"sessile_{row_name(row)}.h5"
     if keep is not None:
         os.makedirs(keep, exist_ok=True)
-    with tempfile.TemporaryDirectory() as tmp:
-        out = os.path.join(tmp if keep is None else keep, name)
+    with (tempfile.TemporaryDirectory() if keep is None
+          else contextlib.nullcontext(keep)) as folder:
+        out = os.path.join(folder, name)
         t0 = time.perf_counter()
         status, message, _ = run(cfg, out=out, progress=False)
         row["wall_s"] = round(time.perf_counter() - t0, 1)
