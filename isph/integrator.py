@@ -15,7 +15,8 @@ Each step (paper Eqs. 4–10):
 7. **Advance** time; stability guard; frame output.  ``bodies.stop_reason()`` (if
    it returns a message) ends the run early with status ``ok`` after a last frame.
    Frames are written at t = k·``output.every`` and, when ``t_end`` is off that grid,
-   once more at ``t_end`` (a resumed run then goes on to the grid's next frame).
+   once more at ``t_end`` (a resumed run then goes on to the grid's next frame); a
+   ``t_end`` less than half a step past a frame time takes that frame's place.
    After each frame the fluid particles are re-sorted in memory for locality
    (``numerics.reorder``, :mod:`isph.ordering`); frames are written in id order.
 
@@ -403,6 +404,12 @@ class Simulation:
                 # k·every: a run to t_end then steps exactly as the start of a longer one,
                 # so a run extended by --resume ends bitwise where the longer one does)
                 target = next_out if next_out <= t_end + eps_t else t_end
+                # a t_end less than half a step past the frame ends the run there instead
+                # (it is written as the last frame): landing on the frame would leave a
+                # sliver of a step, whose projection pressure is ~ 1/Δt and which the
+                # collapse guard (numerics.dt_min_ratio) reads as an unstable run
+                if target == next_out and eps_t < t_end - next_out < 0.5 * dt:
+                    target = t_end
                 rem = target - st.t
                 if rem > eps_t:
                     dt = rem / math.ceil(rem / dt - 1e-9)

@@ -163,6 +163,22 @@ def test_t_end_off_the_frame_grid_is_the_last_frame_and_resumes_on_the_grid(tmp_
                        atol=1e-12), t
 
 
+def test_t_end_a_hair_past_a_frame_takes_its_place_without_a_sliver_step(tmp_path):
+    """t_end 1e-8 s past the frame at 0.0075 s (steps ≈ 1e-4 s): the run ends at t_end in
+    whole steps and writes it in the frame's place.  It used to land on the frame and then
+    take a 1e-8 s step, which the time-step collapse guard stopped as 'unstable' (and a
+    1e-6 s sliver gave a last frame with 150x the pressure range)."""
+    from isph.run import run
+    out = tmp_path / "r.h5"
+    t_end = 0.0075 + 1e-8
+    assert run(_cfg(**{"numerics.t_end": t_end}), out=str(out), progress=False)[0] == "ok"
+    t = [f.t for f in read_frames(out)]
+    assert np.allclose(t, [0.0, 0.0015, 0.003, 0.0045, 0.006, t_end], rtol=0, atol=1e-15), t
+    meta = read_meta(out)
+    assert meta["status"] == "ok"
+    assert np.min(meta["log"]["dt"]) > 0.1 * np.median(meta["log"]["dt"])
+
+
 def test_resume_refuses_a_lower_t_end_and_names_changed_keys(tmp_path):
     from isph.io import ResumeError
     from isph.run import run
