@@ -408,7 +408,7 @@ class Simulation:
                 # (it is written as the last frame): landing on the frame would leave a
                 # sliver of a step, whose projection pressure is ~ 1/Δt and which the
                 # collapse guard (numerics.dt_min_ratio) reads as an unstable run
-                if target == next_out and eps_t < t_end - next_out < 0.5 * dt:
+                if target == next_out and eps_t < t_end - next_out < 0.5 * min(dt, every):
                     target = t_end
                 rem = target - st.t
                 if rem > eps_t:
