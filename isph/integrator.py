@@ -391,7 +391,6 @@ class Simulation:
         # a final frame off the grid, t_end not a whole number of frames, goes on to the
         # grid's next frame; on the grid this is the frame count times every)
         next_out = (math.floor(st.t / every + 1e-6) + 1) * every
-        last_out = st.t if nframes else -math.inf  # time of the last frame written
         status, message = "ok", ""
         try:
             while st.t < t_end - eps_t:
@@ -432,15 +431,14 @@ class Simulation:
                     callback(self)
                 # a rigid-body monitor may end the run early (e.g. bridge outcome decided)
                 stop = self.bodies.stop_reason() if self.bodies is not None else None
-                if st.t >= next_out - eps_t or stop:
+                # a frame on the grid, at an early stop, and at t_end (also off the grid)
+                if st.t >= next_out - eps_t or stop or st.t >= t_end - eps_t:
                     t0 = time.perf_counter()
                     self._flush_log()
                     if self.writer is not None:
                         self.writer.write_frame(self.frame())
                         _fault_injection(self.writer.n_frames())
-                    last_out = st.t
-                    if st.t >= next_out - eps_t:
-                        next_out += every
+                    next_out += every
                     # a run resumed from this frame starts with a fresh AMG hierarchy:
                     # so does this one (bitwise resumes)
                     self.ppe.reset_preconditioner()
@@ -455,10 +453,6 @@ class Simulation:
                 if stop:
                     message = f"stopped early: {stop}"
                     break
-            # t_end off the frame grid: its state is the last frame
-            if self.writer is not None and st.t > last_out + eps_t:
-                self._flush_log()
-                self.writer.write_frame(self.frame())
         except Unstable as e:
             status, message = "unstable", str(e)
         except PressureSolveError as e:

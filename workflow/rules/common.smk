@@ -141,12 +141,11 @@ def _in_periods(study, sets):
     if fpp is not None:
         sets["output.every"] = float(f"{T / fpp:.6g}")
     if periods is not None:
-        n = periods * fpp if fpp is not None else None
-        if n is not None and abs(n - round(n)) < 1e-9:
+        if fpp is not None and abs(periods * fpp - round(periods * fpp)) < 1e-9:
             # a whole number of frames: t_end on the frame grid exactly (rounded on
             # its own it fell a hair before the last frame, which was then not written,
             # or a hair after it, a sliver of a step)
-            sets["numerics.t_end"] = round(n) * sets["output.every"]
+            sets["numerics.t_end"] = round(periods * fpp) * sets["output.every"]
         else:
             sets["numerics.t_end"] = float(f"{periods * T:.6g}")
 
