@@ -18,7 +18,18 @@ what the plain renormalised gradient L = M⁻¹ does at the tips of a stretched 
 :func:`projection_spectrum` builds D, G and A from the engine's own kernels (one kernel
 call per unknown, so the analysis is of exactly the code that runs) for a small problem
 and returns the eigenvalues of T.  Cost: 3 N_fluid kernel passes and a dense N_fluid²
-eigenproblem — for N_fluid up to a few thousand.
+eigenproblem — for N_fluid up to a few thousand.  :func:`projection_extremes` gives the
+extreme eigenvalues of the same T for any size: T applied as an operator (A factorised
+once by sparse LU, one pressure-force and one assembly pass per application), ARPACK;
+``isph measure projection FILE`` runs it at the last frame of a run file
+(≈ 1 min for 5,000 fluid particles in 2D).
+
+An eigenvalue near −1 is a mode that flips sign every step with little decay: any force
+that alternates with it keeps it alive.  That is how the deficit wall rang
+(:mod:`isph.pressure`): on a drop resting on it T has a mode at the drop's base with
+λ = −0.12 / −0.60 / −0.92 at R₀/Δx 10 / 40 / 60 (110°, 2D; mirror wall +0.003 at 10,
+−0.001 at 60), and the pressure force's clamp of the wall pressure, acting on alternate
+steps, fed it.  The wall-free drop keeps T close to an exact projection's: −0.006 … 1.
 """
 from __future__ import annotations
 
@@ -97,4 +108,76 @@ def projection_spectra(sim, variants):
         out.append({"pressure_gradient": pg, "bound": bool(bound), "eigenvalues": w,
                     "radius": float(np.abs(w).max()), "most_negative": float(w.real.min()),
                     "n_fluid": nf})
+    return out
+
+
+def projection_operator(sim):
+    """(apply, nf): T = I − D G A⁻¹ of ``sim`` at its state as a function on (nf,)
+    vectors, for problems too large for the dense :func:`projection_spectrum` (A by
+    sparse LU, factorised once; each application one pressure-force and one PPE
+    assembly pass).  The run's own renormalisation, deficit and fill are used."""
+    import scipy.sparse.linalg as spla
+    if sim.cfg["numerics.free_surface"] == "none":
+        raise ValueError("numerics.free_surface: none leaves A singular (its level is "
+                         "pinned by the mean); the projection spectrum needs a free surface")
+    st, nf, d = sim.state, sim.nf, sim.dim
+    if nf == 0:
+        raise ValueError("the state holds no fluid particle")
+    sim._neighbours()
+    sim._a_star(st.v)  # renormalisation, deficit and fill at these positions
+    v0 = np.zeros_like(st.v)
+    v0[nf:] = st.v[nf:]  # walls and solids keep their own velocity (affine part)
+
+    def rhs(v):
+        sim.ppe.assemble(st.x, v, st.kind, nf, sim.indptr, sim.indices, sim.lengths,
+                         sim.gw, 1.0, fdef=sim.fdef, fill=sim._fill)
+        return sim.ppe.rhs.copy()
+
+    b0 = rhs(v0)
+    lu = spla.splu(sim.ppe.matrix().tocsc())
+    p0 = np.full(len(st.x), sim.p_o)
+    a0 = sim._pressure_acc(p0)[:nf, :d]
+
+    def apply(q):
+        p = p0.copy()
+        p[:nf] += lu.solve(q)
+        v = v0.copy()
+        v[:nf, :d] = sim._pressure_acc(p)[:nf, :d] - a0  # G A⁻¹ q
+        return q + (rhs(v) - b0)  # rhs = −D v + affine, so q − D G A⁻¹ q
+
+    return apply, nf
+
+
+def projection_extremes(sim, k=4, tol=1e-6):
+    """The ``k`` eigenvalues of T (:func:`projection_operator`) of smallest real part and
+    the ``k`` of largest magnitude, by ARPACK; and where the most negative mode lives:
+    its energy-weighted mean distance from the nearest wall or solid particle, in Δx
+    (None without walls).  Raises ValueError if ARPACK does not converge."""
+    import scipy.sparse.linalg as spla
+    apply, n = projection_operator(sim)
+    k = int(k)
+    if not 1 <= k < n - 1:
+        raise ValueError(f"k must be in [1, {n - 2}] for {n} fluid particles, got {k}")
+    op = spla.LinearOperator((n, n), matvec=apply, dtype=np.float64)
+    try:
+        lo, vec = spla.eigs(op, k=k, which="SR", tol=tol, maxiter=20 * n)
+        hi = spla.eigs(op, k=k, which="LM", tol=tol, maxiter=20 * n,
+                       return_eigenvectors=False)
+    except spla.ArpackNoConvergence as e:
+        raise ValueError(f"projection spectrum: ARPACK did not converge ({e})") from e
+    o = np.argsort(lo.real)
+    lo, vec = lo[o], vec[:, o]
+    hi = hi[np.argsort(-np.abs(hi))]
+    out = {"eig_smallest_real": [float(v) for v in lo.real],
+           "eig_smallest_imag": [float(v) for v in lo.imag],
+           "eig_largest_abs": [float(v) for v in np.abs(hi)],
+           "most_negative": float(lo.real[0]), "radius": float(np.abs(hi[0])),
+           "n_fluid": int(n), "mode_wall_distance_dx": None}
+    st, d = sim.state, sim.dim
+    others = np.arange(len(st.x)) >= n  # fluid rows come first
+    if np.any(others):
+        from scipy.spatial import cKDTree
+        dist, _ = cKDTree(st.x[others, :d]).query(st.x[:n, :d])
+        e = np.abs(vec[:, 0]) ** 2
+        out["mode_wall_distance_dx"] = float(np.sum(e * dist) / np.sum(e) / sim.der.dx)
     return out

@@ -8,6 +8,7 @@ from . import bridge as _bridge
 from . import core as _core
 from . import crown as _crown
 from . import packing as _packing
+from . import projection as _projection
 
 METRICS = {
     "bridge": _bridge.measure_bridge,
@@ -21,6 +22,7 @@ METRICS = {
     "ellipse": _core.measure_ellipse,
     "hydrostatic": _core.measure_hydrostatic,
     "packing": _packing.measure_packing,
+    "projection": _projection.measure_projection,
     "rest": _core.measure_rest,
     "status": _core.measure_status,
 }
