@@ -554,10 +554,10 @@ def _pressure_acc_impl(x, p, kind, nf, indptr, indices, lengths, h, m, rho, p_o,
                         gd -= gw[j, 2] * dx2
                     pj = pi + rho * gd
                     if use_def:
-                        # + rho fdef_i.(r_j - r_i), never below min(mirror, p_o): the
-                        # deficit does not turn the wall into a suction cup
-                        dd = -(e0 * dx0 + e1 * dx1 + e2 * dx2)
-                        pj = max(pj + rho * dd, min(pj, 0.0))
+                        # + rho fdef_i.(r_j - r_i): the wall pressure the PPE solved
+                        # with (isph.pressure), unclamped — a clamp here alone made the
+                        # projection pump an odd-even oscillation (isph.pressure doc)
+                        pj += rho * -(e0 * dx0 + e1 * dx1 + e2 * dx2)
                 if not renorm:
                     coef = -m * (pi + pj) / (rho * rho) * fr
                     t0 = coef * dx0

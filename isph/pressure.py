@@ -57,6 +57,22 @@ Experimental: with the fade the capillary rise (Δx 0.0625 mm, w 0.5 mm, renorma
 still collapses, later (t = 0.085 s of 0.3 s), and a 150° flat layer without gravity
 leaves the wall (it stayed at 1.09 Δx without the fade).
 
+The pressure force uses exactly this wall pressure, whatever the sign of p_a or p_b.
+Until session 24 it clamped the deficit's wall pressure at min(mirror, p_o) (so that
+the deficit "did not turn the wall into a suction cup"), but the PPE did not, and the
+mismatch drove an odd–even ringing that grew with the drop.  The projection is
+approximate (:mod:`isph.stability`, ``isph measure projection``): on a drop resting on
+the deficit wall it has a mode at the drop's base that it nearly reverses (most negative
+eigenvalue −0.12 / −0.60 / −0.92 at R₀/Δx 10 / 40 / 60; mirror wall +0.003 at 10,
+−0.001 at 60), and the clamp, acting on alternate steps, fed it: a 110° drop (no
+gravity, R₀/Δx 60) rang with its base rows at ±0.31 √(σ/ρR₀) (a sign flip every step),
+its bulk at ∓0.14…0.20, a mean pressure rising by 110 σ/R₀ from the top to the base and
+its first row at 1.30 Δx; it read 117.6° where it now reads 112.5°.  Neither half the
+time step, the symmetric gradient nor a two-step average of the deficit stopped it;
+without the clamp it dies out from the same state within 20 steps (|v| 0.31 → 0.008).
+The clamp also lifted strongly dewetting drops off (s_ls/s_ll ≤ 0.28 at Bo 0.5,
+:mod:`isph.wetting`); without it they stay on the wall.
+
 Projection: a full step, u^{n+1} = u** − Δt ∇p/ρ, so the PPE reads L(p) = ∇·u** / Δt,
 ∇·u_a = −(1/ρ_a) Σ m_b u_ab·∇_aW_ab (the argument ``dt_half`` of :meth:`PPE.assemble`
 is that Δt).

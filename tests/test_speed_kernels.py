@@ -180,6 +180,8 @@ def _ref_deficit(x, kind, nf, ip, ind, L, h, m, s):
 
 
 def _ref_pressure_acc(x, p, kind, nf, ip, ind, L, h, m, rho, p_o, gw, fdef=None):
+    """The symmetric pressure force; a wall's pressure is the PPE's Neumann value
+    p_b = p_a + ρ (g − a_b + f_a)·(r_b − r_a) for any sign of either pressure."""
     n, d = x.shape
     out = np.zeros_like(x)
     if fdef is None:
@@ -193,11 +195,11 @@ def _ref_pressure_acc(x, p, kind, nf, ip, ind, L, h, m, rho, p_o, gw, fdef=None)
             js, r, rn = js[keep], r[keep], rn[keep]
             pj = p[js] - p_o
             mir = pj + rho * (gw[i][None, :] * r).sum(1)
-            pi = np.maximum(mir + rho * (fdef[js, :d] * r).sum(1), np.minimum(mir, 0.0))
+            pi = mir + rho * (fdef[js, :d] * r).sum(1)
         else:
             pi = np.full(len(js), p[i] - p_o)
             mir = pi - rho * (gw[js] * r).sum(1)
-            pw = np.maximum(mir - rho * (fdef[i, :d][None, :] * r).sum(1), np.minimum(mir, 0.0))
+            pw = mir - rho * (fdef[i, :d][None, :] * r).sum(1)  # the PPE's wall pressure
             pj = np.where(kind[js] == FLUID, p[js] - p_o, pw)
         coef = -m * (pi + pj) / rho ** 2 * _fr(rn, h, d)
         acc = (coef[:, None] * r).sum(0)
