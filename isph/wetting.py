@@ -69,21 +69,23 @@ none at 0.78 (90°).
 Dewetting angles need gravity (as in the paper's §3.2) and a wall that holds the drop.
 The mirror wall lets a drop go below s_ls/s_ll ≈ 0.5 (≈ 125°; at ρgR₀²/σ = 0.5 too:
 0.4, 0.3, 0.2 lift off), the deficit wall (``numerics.wall_pressure: deficit``) keeps its
-first row closer (1.0–1.5 Δx) and holds it down to 0.3 with gravity.  Rows measured with
+first row closer (1.0–1.3 Δx) and holds it down to 0.25 with gravity.  Rows measured with
 gravity carry its Bond number ρgR₀²/σ in ``bond``, and their angle is the Young–Laplace
 profile fit's (:func:`isph.measure.contact_angle.contact_angle_gravity_fit`; a circle
 fit reads a 150° drop at Bo 0.5 as 129°).  Deficit wall, 2D, h/Δx 3.75, renormalised
-(R₀/Δx 20, t = 15):
+(R₀/Δx 20, t = 15; late mean and sd):
 
-    s_ls/s_ll       0.3*   0.35*  0.4*   0.5    0.6    0.7    0.8    0.9    1.0
-    angle          147.6  137.4  129.6  115.0  103.1   90.1   75.8   60.1   40.8
+    s_ls/s_ll   0.25*  0.26*  0.27*  0.28*  0.3*   0.35*  0.4*   0.5    0.6    0.7    0.8    0.9    1.0
+    angle       157.6  154.2  151.4  148.9  144.7  136.5  128.7  114.9  103.1   90.0   76.1   59.9   40.8
+    sd            7.2    5.9    4.5    2.9    2.0    0.9    0.5    0.4    0.3    0.2    0.2    0.1    0.1
 
-(* at Bo 0.5.)  The profile fit's angle does not depend on the gravity: 0.5 reads 115.0°
-without it and 115.1° at Bo 0.5, 0.3 147.6° at Bo 0.5 and 146.3° at Bo 1.0, the mirror
-wall's 0.5 124.5° (the table) and 125.0° at Bo 0.5.  Below 0.3 the drop lifts off even
-at Bo 1 (0.28, 0.27, 0.25 at Bo 0.5; 0.25 at Bo 1): its first row jumps from 1.5 Δx to
-2.85 Δx off the wall particles and rests on their pressure.  So 147.6° is the largest
-angle this wall holds; 150° lies outside the table.
+(* at Bo 0.5.)  Below 0.3 the drop rocks on the wall (late sd 3–7°) but stays on it.  The
+profile fit's angle hardly depends on the gravity: 0.3 reads 144.7° at Bo 0.5 and
+145.7 ± 1.1° at Bo 1.0 (the mirror wall's 0.5: 124.5° without gravity, the table, and
+125.0° at Bo 0.5).  These rows were remeasured in session 24, when the pressure force's
+clamp of the deficit wall pressure went (:mod:`isph.pressure`): with it 0.3 read 147.6°
+and 0.28, 0.27, 0.25 lifted off (the first row jumped to 2.85 Δx off the wall
+particles), so 150° was out of reach; rows from 0.35 to 1.0 moved by 0.9° or less.
 
 Rows are written by
 
@@ -100,7 +102,7 @@ Rows are written by
     python -m isph.wetting --dim 2 --h-ratio 3.75 --wall-pressure deficit \
         --ratios 0.5,0.6,0.7,0.8,0.9,1.0 --write
     python -m isph.wetting --dim 2 --h-ratio 3.75 --wall-pressure deficit --bond 0.5 \
-        --ratios 0.25,0.27,0.28,0.3,0.35,0.4 --write
+        --ratios 0.25,0.26,0.27,0.28,0.3,0.35,0.4 --write
 
 (one sessile run per ratio; 2D ≈ 25 s each on one core at R₀/Δx = 20, ≈ 5 min at 40;
 ``--keep DIR`` keeps the run files);

@@ -220,9 +220,9 @@ def test_calibrated_dewetting_angle_under_gravity(tmp_path):
     """Dewetting on the deficit wall: the table's rows above 115° were measured at
     ρgR₀²/σ = 0.5 (without gravity those drops leave the wall) and their angle is the
     Young–Laplace profile fit's.  At R₀/Δx = 10, half the calibration's size, the 120°
-    drop (s_ls/s_ll 0.46) reads 117.1 ± 1.3° by that fit (late mean ± sd, t = 7.5–10,
-    ≈ 10 s), where the circle fit reads 104.6°: gravity flattens it; the 3° target is the
-    issue's.  Without gravity the same request is a configuration error."""
+    drop (s_ls/s_ll 0.461) reads 117.4 ± 1.8° by that fit (late mean ± sd, t = 7.5–10,
+    ≈ 10 s; 117.1 ± 1.3° with the table before session 24), where the circle fit reads
+    104.6°: gravity flattens it; the 3° target is the issue's.  Without gravity the same request is a configuration error."""
     raw = {"scene": "sessile_drop", "gravity": [0.0, -0.5],
            "wall": {"contact_angle_deg": 120.0, "wetting_model": "calibrated"}}
     over = {"numerics.dx": 0.1, "numerics.t_end": 10.0, "output.every": 0.2,
