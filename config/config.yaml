@@ -275,6 +275,8 @@ wetting:                       # macroscopic angle (cap fit; with gravity the Yo
          numerics.wall_pressure: deficit}
       - {dim: 2, wall.contact_angle_deg: 140, gravity: [0.0, -0.5],
          numerics.wall_pressure: deficit}
+      - {dim: 2, wall.contact_angle_deg: 150, gravity: [0.0, -0.5],
+         numerics.wall_pressure: deficit}
       # 3D (h/dx 3, the 3D table's): R0/dx 16 against the table's 10 (45-115 deg) and
       # 20 (ratios >= 1: 30 deg and below); t_end and frames as the table's rows
       - {dim: 3, wall.contact_angle_deg: 30, resolution: 16, numerics.h_ratio: 3.0,

@@ -53,9 +53,12 @@ standoff fix (flat layer 1.01 Δx at 90°; sessile 0.95–1.07 Δx) but gives ba
 the angle correction at the contact line (60°: paper's method 61.0° without the fade,
 68.5° with it, mirror 74.6°; R₀/Δx = 20, renormalised).  Applying the deficit to the
 first row only instead compressed that row to 0.78 Δx and opened 1.78 Δx behind it.
-Experimental: with the fade the capillary rise (Δx 0.0625 mm, w 0.5 mm, renormalised)
-still collapses, later (t = 0.085 s of 0.3 s), and a 150° flat layer without gravity
-leaves the wall (it stayed at 1.09 Δx without the fade).
+Experimental: with the fade (and the clamp below) the capillary rise (Δx 0.0625 mm,
+w 0.5 mm, renormalised, Eq. 24's 30°) still collapsed, later (t = 0.085 s of 0.3 s);
+without the clamp it runs to 0.3 s (session 24; its column is 58 % short of Jurin's,
+Eq. 24 wets too little on this wall as on the mirror one, and the deficit wall's table
+starts at 40.8°).  A 150° flat layer without gravity leaves the wall (it stayed at
+1.09 Δx without the fade).
 
 The pressure force uses exactly this wall pressure, whatever the sign of p_a or p_b.
 Until session 24 it clamped the deficit's wall pressure at min(mirror, p_o) (so that
@@ -63,15 +66,19 @@ the deficit "did not turn the wall into a suction cup"), but the PPE did not, an
 mismatch drove an odd–even ringing that grew with the drop.  The projection is
 approximate (:mod:`isph.stability`, ``isph measure projection``): on a drop resting on
 the deficit wall it has a mode at the drop's base that it nearly reverses (most negative
-eigenvalue −0.12 / −0.60 / −0.92 at R₀/Δx 10 / 40 / 60; mirror wall +0.003 at 10,
-−0.001 at 60), and the clamp, acting on alternate steps, fed it: a 110° drop (no
+eigenvalue −0.12 / −0.60 / −0.92 at R₀/Δx 10 / 40 / 60 on the clamped runs; mirror wall
++0.003 at 10, −0.001 at 60), and the clamp, acting on alternate steps, fed it: a 110° drop (no
 gravity, R₀/Δx 60) rang with its base rows at ±0.31 √(σ/ρR₀) (a sign flip every step),
 its bulk at ∓0.14…0.20, a mean pressure rising by 110 σ/R₀ from the top to the base and
 its first row at 1.30 Δx; it read 117.6° where it now reads 112.5°.  Neither half the
 time step, the symmetric gradient nor a two-step average of the deficit stopped it;
 without the clamp it dies out from the same state within 20 steps (|v| 0.31 → 0.008).
 The clamp also lifted strongly dewetting drops off (s_ls/s_ll ≤ 0.28 at Bo 0.5,
-:mod:`isph.wetting`); without it they stay on the wall.
+:mod:`isph.wetting`); without it they stay on the wall.  The mode itself stays: its
+eigenvalue goes on falling with the drop (−0.59 / −0.87 at R₀/Δx 40 / 60 relaxed without
+the clamp) and passes −1 near R₀/Δx 80 (−1.03), where a 110° drop rings by itself.  So the
+deficit wall serves 2D drops up to R₀/Δx ≈ 60 at h/Δx 3.75; check a larger scene with
+``isph measure projection`` (most negative eigenvalue > −1).
 
 Projection: a full step, u^{n+1} = u** − Δt ∇p/ρ, so the PPE reads L(p) = ∇·u** / Δt,
 ∇·u_a = −(1/ρ_a) Σ m_b u_ab·∇_aW_ab (the argument ``dt_half`` of :meth:`PPE.assemble`

@@ -26,10 +26,14 @@ once by sparse LU, one pressure-force and one assembly pass per application), AR
 
 An eigenvalue near −1 is a mode that flips sign every step with little decay: any force
 that alternates with it keeps it alive.  That is how the deficit wall rang
-(:mod:`isph.pressure`): on a drop resting on it T has a mode at the drop's base with
-λ = −0.12 / −0.60 / −0.92 at R₀/Δx 10 / 40 / 60 (110°, 2D; mirror wall +0.003 at 10,
-−0.001 at 60), and the pressure force's clamp of the wall pressure, acting on alternate
-steps, fed it.  The wall-free drop keeps T close to an exact projection's: −0.006 … 1.
+(:mod:`isph.pressure`): on a drop resting on it T has a mode at the drop's base (its
+energy ≈ 5.5 Δx from the wall on average) whose eigenvalue falls with the drop's size —
+a 110° drop in 2D, h/Δx 3.75, relaxed: λ = −0.12 / −0.59 / −0.87 at R₀/Δx 10 / 40 / 60
+(t = 2 / 15 / 15), and −1.03 at R₀/Δx 80 (t = 2), where the drop rings by itself (a sign
+flip of its base rows' velocity every step, |v| ≈ 0.19 √(σ/ρR₀)); the mirror wall's drop:
++0.003 at 10, −0.001 at 60.  Until session 24 the pressure force's clamp of the deficit
+wall pressure, acting on alternate steps, fed the mode from R₀/Δx 60 on.  The wall-free
+drop keeps T close to an exact projection's (−0.0095 … 0.999999 at 256 particles).
 """
 from __future__ import annotations
 

@@ -14,10 +14,10 @@
 #   wall, h/dx 3, 3.5, 3.75, theta 20-124 deg (h/dx 3: 27-124); 3D h/dx 3, 45-115 deg
 #   (--set dim=3 --set numerics.h_ratio=3 --set numerics.dx=0.125), e.g.
 #   --set numerics.pressure_gradient=renormalised --set wall.wetting_model=calibrated;
-#   2D deficit wall (--set numerics.wall_pressure=deficit), h/dx 3.75, 41-148 deg, above
+#   2D deficit wall (--set numerics.wall_pressure=deficit), h/dx 3.75, 41-158 deg, above
 #   115 deg measured with gravity (Bond 0.5) and refused without it, e.g.
-#   --set wall.contact_angle_deg=140 --set 'gravity=[0, -0.5]'; no wall holds 150 deg
-#   (isph/wetting.py).  Under gravity `isph measure contact_angle` adds the Young-Laplace
+#   --set wall.contact_angle_deg=150 --set 'gravity=[0, -0.5]' (151.8 deg at R0/dx 40;
+#   isph/wetting.py).  Under gravity `isph measure contact_angle` adds the Young-Laplace
 #   profile fit (angle_gravity_fit; angle_macro = it, or the cap fit without gravity).
 # geometry.shape: cap (default) or film (a flat periodic layer of thickness radius).
 #   Paper's set: 30, 60, 90, 150.  For theta > 90 add gravity to keep the drop down, e.g.
