@@ -237,6 +237,24 @@ def test_calibrated_dewetting_angle_under_gravity(tmp_path):
         _run(tmp_path, "dewet120_nog", dict(raw, gravity=[0.0, 0.0]), **over)
 
 
+def test_deficit_wall_holds_a_strongly_dewetting_drop(tmp_path):
+    """The deficit table's s_ls/s_ll 0.28 row at Bo 0.5 (R₀/Δx 20, t = 15, ≈ 20 s): the
+    drop stays on the wall, its first row within 1.3 Δx of the wall particles, at
+    148.9 ± 2.9° (profile fit, late mean ± sd).  Until session 24 the pressure force
+    clamped the deficit's wall pressure at min(mirror, p_o) (the PPE did not) and this
+    drop lifted off (first row 2.85 Δx off the wall).  The bounds: on the wall (not
+    detached, standoff < 1.6 Δx, half-way to the lifted 2.85 Δx) and dewetting beyond
+    the 0.3 row's 144.7° less its sd."""
+    from isph import wetting
+    cfg = wetting.sessile_config(2, 3.75, "renormalised", "deficit", 0.28, bond=0.5)
+    path = str(tmp_path / "dewet028.h5")
+    status, msg, _ = run(cfg, out=path, progress=False)
+    assert status == "ok", msg
+    r = METRICS["contact_angle"](path)
+    assert not r["detached"] and r["wall_standoff"] < 1.6
+    assert r["angle_gravity_fit_late_mean"] > 142.7
+
+
 # 3D: the table's rows are hemispheres at R₀/Δx = 10 (h/Δx 3, t = 8, wall 5 R₀); here at
 # R₀/Δx = 8 (1,088 particles, ≈ 20 s each).  Eq. 24 at this size: 60° reads 94.6° (cap fit).
 
