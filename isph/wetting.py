@@ -86,6 +86,10 @@ profile fit's angle hardly depends on the gravity: 0.3 reads 144.7° at Bo 0.5 a
 clamp of the deficit wall pressure went (:mod:`isph.pressure`): with it 0.3 read 147.6°
 and 0.28, 0.27, 0.25 lifted off (the first row jumped to 2.85 Δx off the wall
 particles), so 150° was out of reach; rows from 0.35 to 1.0 moved by 0.9° or less.
+Every row is measured without density relaxation (``numerics.density_relaxation: 0``).
+On the deficit wall α = 0.05 wets 3–4° less (0.5412: 110.22° → 107.21° at R₀/Δx 20), so
+a calibrated deficit-wall run with α > 0 is refused (:func:`isph.setup.strength_ratio`);
+on the mirror wall it moves 30° by +0.4° (30.44° at R₀/Δx 40, h/Δx 3.5) and is allowed.
 
 Rows are written by
 

@@ -198,3 +198,23 @@ def test_calibration_run_files_are_kept_on_request(tmp_path):
     assert read_last_frame(f).t == pytest.approx(0.25)
     (row,) = wetting.read_table(table)
     assert row["ratio"] == 0.9 and row["radius_dx"] == 5
+
+
+def test_calibrated_deficit_wall_refuses_density_relaxation():
+    """The table has no density-relaxation axis.  On the deficit wall α = 0.05 moves the
+    angle by 3–4° (s_ls/s_ll 0.5412: 110.22° → 107.21° at R₀/Δx 20, 112.22° → 107.86° at 40,
+    session 24), so a calibrated run with it is a configuration error naming the key; on
+    the mirror wall (the capillary rise's setting) it moves 30° by +0.4° and is allowed."""
+    raw = {"scene": "sessile_drop", "gravity": [0.0, -0.5],
+           "wall": {"contact_angle_deg": 120.0, "wetting_model": "calibrated"},
+           "numerics": {"pressure_gradient": "renormalised", "wall_pressure": "deficit",
+                        "density_relaxation": 0.05}}
+    with pytest.raises(ConfigError, match="numerics.density_relaxation"):
+        derive(config.resolve(raw))
+    raw["numerics"]["density_relaxation"] = 0.0
+    assert 0.4 < strength_ratio(config.resolve(raw)) < 0.5
+    mirror = {"scene": "sessile_drop", "wall": {"contact_angle_deg": 30.0,
+                                                "wetting_model": "calibrated"},
+              "numerics": {"pressure_gradient": "renormalised", "h_ratio": 3.5,
+                           "density_relaxation": 0.05}}
+    assert strength_ratio(config.resolve(mirror)) > 1.0
