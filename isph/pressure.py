@@ -83,8 +83,9 @@ the deficit wall packs the liquid above it densely (kernel fill 1.06–1.14 over
 lowest 8 Δx of the 110° drop at R₀/Δx 40 and 60, 1.09–1.17 at 80; mirror wall 0.92–1.02),
 which the divergence-free projection never undoes.  With the one-sided density
 relaxation below (α = 0.05) the fill there is 1.03–1.05, the most negative eigenvalue
-−0.058 at R₀/Δx 40 and −0.055 at 80 (t = 2, no ringing), and the same s_ls/s_ll (0.541) reads
-107.21° / 107.86° / 107.97° at R₀/Δx 20 / 40 / 80 (t = 15 / 15 / 2) — 3–4° less wetting
+−0.058 / −0.056 / −0.055 at R₀/Δx 40 / 60 / 80 (80: t = 2, no ringing), and the same
+s_ls/s_ll (0.541) reads 107.21° / 107.86° / 108.09° / 107.97° at R₀/Δx 20 / 40 / 60 / 80
+(t = 15 / 15 / 15 / 2) — 3–4° less wetting
 than without α, so the wetting table (measured at α = 0) refuses it (:mod:`isph.setup`).
 
 Projection: a full step, u^{n+1} = u** − Δt ∇p/ρ, so the PPE reads L(p) = ∇·u** / Δt,
