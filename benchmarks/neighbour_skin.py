@@ -24,6 +24,7 @@ from isph import bench
 from isph._numba import set_threads
 from isph.io import read_meta
 from isph.neighbors import SkinNeighborSearch
+from isph.run import simulation_from_run
 
 CASES = {"drop3d": 50_000, "drop2d": 100_000}
 
@@ -36,7 +37,7 @@ def _drop(case, n, skin):
 
 
 def _from_run(path, skin):
-    return bench.simulation_from_run(path, {"numerics.neighbour_skin": skin})
+    return simulation_from_run(path, {"numerics.neighbour_skin": skin})
 
 
 def _compare(label, sims, steps):

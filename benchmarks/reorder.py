@@ -27,7 +27,7 @@ from isph._numba import set_threads
 from isph.integrator import Simulation
 from isph.io import read_meta
 from isph.kinds import FLUID
-from isph.run import build
+from isph.run import build, simulation_from_run
 
 CASES = {"drop3d": 50_000, "drop2d": 100_000}
 
@@ -52,7 +52,7 @@ def _drop(case, n, order):
 
 def _from_run(path, order):
     """A Simulation at the last frame of ``path`` (unsorted, or sorted as on resume)."""
-    return bench.simulation_from_run(path, {"numerics.reorder": order == "sorted"})
+    return simulation_from_run(path, {"numerics.reorder": order == "sorted"})
 
 
 def main(argv=None):

@@ -25,11 +25,12 @@ import argparse
 from isph import bench
 from isph._numba import set_threads
 from isph.io import read_meta
+from isph.run import simulation_from_run
 
 
 
 def _from_run(path, shared):
-    sim = bench.simulation_from_run(path)
+    sim = simulation_from_run(path)
     if sim._fill is None:
         raise SystemExit(f"{path}: the run neither relaxes the density nor shifts; "
                          "nothing reads the fill")

@@ -277,20 +277,6 @@ def _child(case, n, steps, threads, mode):
     return json.loads(line[0][4:])
 
 
-def simulation_from_run(path, over=None):
-    """A Simulation at the last frame of the run file ``path``, its config with the
-    overrides ``over`` (flat dotted keys), progress bar off; for benchmarks."""
-    from . import config
-    from .io import read_config, read_last_frame
-    from .run import build, simulation_from_frame
-    cfg = config.resolve(read_config(path), dict(over or {}, **{"output.progress": False}))
-    der, setup = build(cfg)
-    fr = read_last_frame(path)
-    if fr is None:
-        raise ValueError(f"{path}: no frame to step from")
-    return simulation_from_frame(cfg, der, setup, fr)
-
-
 def parse_cases(text, default_n):
     """``case:N,...`` (CASES names; N defaults to ``default_n[case]``) or 'none' -> a
     list of (case, N); ValueError naming an unknown case or a bad N."""

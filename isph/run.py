@@ -36,6 +36,20 @@ def simulation_from_frame(cfg, der, setup, fr, writer=None):
     return sim
 
 
+def simulation_from_run(path, over=None):
+    """A Simulation at the last frame of the run file ``path`` (as a resumed run would
+    continue), its config with the overrides ``over`` (flat dotted keys), progress bar
+    off; for diagnostics and benchmarks that step or analyse a written state."""
+    from . import config
+    from .io import read_config, read_last_frame
+    cfg = config.resolve(read_config(path), dict(over or {}, **{"output.progress": False}))
+    der, setup = build(cfg)
+    fr = read_last_frame(path)
+    if fr is None:
+        raise ValueError(f"{path}: no frame to step from")
+    return simulation_from_frame(cfg, der, setup, fr)
+
+
 def run(cfg, out=None, resume=False, progress=True):
     """Run ``cfg`` (a resolved Config).  Returns (status, message, sim)."""
     der, setup = build(cfg)

@@ -5,10 +5,8 @@ import pytest
 
 from isph import config
 from isph.measure import METRICS
-from isph.measure.projection import simulation_at_last_frame
+from isph.run import run, simulation_from_run
 from isph.stability import projection_extremes, projection_spectrum
-from isph.run import build, run, simulation_from_frame
-from isph.io import read_config, read_last_frame
 
 RATIO_110 = 0.5412  # s_ls/s_ll of a 110° drop on the deficit wall (the table, R₀/Δx 20)
 
@@ -34,8 +32,8 @@ def test_arpack_extremes_match_the_dense_spectrum(tmp_path):
     """The sparse operator's extreme eigenvalues (ARPACK) equal those of the dense T of
     :func:`isph.stability.projection_spectrum` at the same state (158 fluid particles)."""
     path = _sessile(tmp_path, "deficit")
-    dense = projection_spectrum(simulation_at_last_frame(path))
-    ext = projection_extremes(simulation_at_last_frame(path), k=4)
+    dense = projection_spectrum(simulation_from_run(path))
+    ext = projection_extremes(simulation_from_run(path), k=4)
     assert ext["n_fluid"] == dense["n_fluid"] == 158
     assert ext["most_negative"] == pytest.approx(dense["most_negative"], abs=1e-6)
     assert ext["radius"] == pytest.approx(dense["radius"], abs=1e-6)
@@ -72,10 +70,6 @@ def test_deficit_wall_projection_reverses_a_base_mode_the_mirror_wall_does_not(t
 def test_projection_needs_a_free_surface_model(tmp_path):
     path = _run(tmp_path, "none", {"scene": "static_drop"},
                 **{"numerics.dx": 0.2, "numerics.t_end": 0.1, "output.every": 0.1})
-    raw = read_config(path)
-    raw["numerics"]["free_surface"] = "none"
-    cfg = config.resolve(raw)
-    der, setup = build(cfg)
-    sim = simulation_from_frame(cfg, der, setup, read_last_frame(path))
+    sim = simulation_from_run(path, {"numerics.free_surface": "none"})
     with pytest.raises(ValueError, match="free_surface"):
         projection_extremes(sim)
