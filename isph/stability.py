@@ -58,6 +58,23 @@ def projection_spectrum(sim, pressure_gradient=None, bound=True):
     return projection_spectra(sim, [(pressure_gradient, bound)])[0]
 
 
+def _ppe_source(sim):
+    """(rhs, v0, b0) at the state of ``sim`` (neighbour list and a* pass done): the
+    PPE's right-hand side as a function of the velocities (Δt = 1), the velocities with
+    the fluid rows zeroed (walls and solids keep theirs: the affine part) and rhs(v0),
+    so that rhs(v) − b0 = −D v for v that agrees with v0 outside the fluid rows."""
+    st, nf = sim.state, sim.nf
+
+    def rhs(v):
+        sim.ppe.assemble(st.x, v, st.kind, nf, sim.indptr, sim.indices, sim.lengths,
+                         sim.gw, 1.0, fdef=sim.fdef, fill=sim._fill)
+        return sim.ppe.rhs.copy()
+
+    v0 = np.zeros_like(st.v)
+    v0[nf:] = st.v[nf:]
+    return rhs, v0, rhs(v0)
+
+
 def projection_spectra(sim, variants):
     """:func:`projection_spectrum` for several (pressure_gradient, bound) variants at one
     state (D and A are built once)."""
@@ -70,17 +87,10 @@ def projection_spectra(sim, variants):
                              f"got {pg!r}")
     st, der = sim.state, sim.der
     sim._neighbours()
+    sim._a_star(st.v)  # the deficit and fill the PPE's source reads, at these positions
     ap = np.empty_like(st.x)
-    ppe = sim.ppe
-
-    def rhs(v):
-        ppe.assemble(st.x, v, st.kind, nf, sim.indptr, sim.indices, sim.lengths, sim.gw, 1.0)
-        return ppe.rhs.copy()
-
-    v0 = np.zeros_like(st.v)
-    v0[nf:] = st.v[nf:]  # walls and solids keep their own velocity (affine part)
-    b0 = rhs(v0)
-    A = ppe.matrix().toarray()
+    rhs, v0, b0 = _ppe_source(sim)
+    A = sim.ppe.matrix().toarray()
     D = np.empty((nf, nf * d))
     for k in range(nf * d):
         v = v0.copy()
@@ -129,15 +139,7 @@ def projection_operator(sim):
         raise ValueError("the state holds no fluid particle")
     sim._neighbours()
     sim._a_star(st.v)  # renormalisation, deficit and fill at these positions
-    v0 = np.zeros_like(st.v)
-    v0[nf:] = st.v[nf:]  # walls and solids keep their own velocity (affine part)
-
-    def rhs(v):
-        sim.ppe.assemble(st.x, v, st.kind, nf, sim.indptr, sim.indices, sim.lengths,
-                         sim.gw, 1.0, fdef=sim.fdef, fill=sim._fill)
-        return sim.ppe.rhs.copy()
-
-    b0 = rhs(v0)
+    rhs, v0, b0 = _ppe_source(sim)
     lu = spla.splu(sim.ppe.matrix().tocsc())
     p0 = np.full(len(st.x), sim.p_o)
     a0 = sim._pressure_acc(p0)[:nf, :d]
