@@ -991,12 +991,14 @@ def fig_wetting(df, calibration):
     for row in calibration:
         if row["status"] != "ok" or row["angle_capfit"] is None:
             continue
-        key = (row["dim"], row["h_ratio"], row["pressure_gradient"], row["wall_pressure"])
+        key = (row["dim"], row["h_ratio"], row["pressure_gradient"], row["wall_pressure"],
+               row.get("density_relaxation") or 0.0)
         groups.setdefault(key, []).append((row["ratio"], row["angle_capfit"]))
     for k, (key, pts) in enumerate(sorted(groups.items())):
         pts = sorted(pts)
         ax.plot([p[0] for p in pts], [p[1] for p in pts], marker=_marker(k), ms=4,
-                color=f"C{k}", label=f"{key[0]}D, h/Δx {key[1]:g}, {key[2][:5]}., {key[3]}")
+                color=f"C{k}", label=f"{key[0]}D, h/Δx {key[1]:g}, {key[2][:5]}., {key[3]}"
+                + (f", α {key[4]:g}" if key[4] else ""))
     if not groups:
         _empty(ax, "no calibration rows")
     ax.set_xlabel("strength ratio s_ls/s_ll")

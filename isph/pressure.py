@@ -85,8 +85,9 @@ which the divergence-free projection never undoes.  With the one-sided density
 relaxation below (α = 0.05) the fill there is 1.03–1.05, the most negative eigenvalue
 −0.058 / −0.056 / −0.055 at R₀/Δx 40 / 60 / 80 (80: t = 2, no ringing), and the same
 s_ls/s_ll (0.541) reads 107.21° / 107.86° / 108.09° / 107.97° at R₀/Δx 20 / 40 / 60 / 80
-(t = 15 / 15 / 15 / 2) — 3–4° less wetting
-than without α, so the wetting table (measured at α = 0) refuses it (:mod:`isph.setup`).
+(t = 15 / 15 / 15 / 2) — 3–4° more wetting
+than without α, so the wetting table has rows at α = 0.05 of their own
+(:mod:`isph.wetting`; a calibrated run uses the rows of its α).
 
 Projection: a full step, u^{n+1} = u** − Δt ∇p/ρ, so the PPE reads L(p) = ∇·u** / Δt,
 ∇·u_a = −(1/ρ_a) Σ m_b u_ab·∇_aW_ab (the argument ``dt_half`` of :meth:`PPE.assemble`

@@ -47,18 +47,10 @@ def strength_ratio(cfg):
     theta = cfg["wall.contact_angle_deg"]
     if cfg["wall.wetting_model"] == "calibrated":
         from .wetting import ratio_for_angle
-        if cfg["numerics.wall_pressure"] == "deficit" and cfg["numerics.density_relaxation"] > 0:
-            # the table has no density-relaxation axis; on the mirror wall α = 0.05 moves
-            # the angle by < 0.5° (30°: 30.44° at R₀/Δx 40), on the deficit wall by 3–4°
-            from .config import ConfigError
-            raise ConfigError(
-                "config key 'numerics.density_relaxation': the deficit wall's wetting table "
-                "was measured without density relaxation, which moves its angles by 3–4° "
-                "(s_ls/s_ll 0.5412: 110.2° → 107.2° at R₀/Δx 20 with 0.05); set "
-                "wall.strength_ratio directly or use wall.wetting_model: eq24")
         return ratio_for_angle(theta, cfg["dim"], cfg["numerics.h_ratio"],
                                cfg["numerics.pressure_gradient"], cfg["numerics.wall_pressure"],
-                               gravity=cfg["gravity"])
+                               gravity=cfg["gravity"],
+                               density_relaxation=cfg["numerics.density_relaxation"])
     return capillary.solid_strength(1.0, theta)
 
 

@@ -17,7 +17,7 @@ adhesion Σ φ_ls per area is 1.80 σ at 30° and 0.64 σ at 90° against Eq. 24
 
 ``wall.wetting_model: calibrated`` inverts the measured relation instead: the table
 ``isph/data/wetting_calibration.csv`` holds, per (dim, h/Δx, pressure gradient, wall
-pressure) and strength ratio s_ls/s_ll, the macroscopic angle of a relaxed sessile drop
+pressure, density relaxation) and strength ratio s_ls/s_ll, the macroscopic angle of a relaxed sessile drop
 (semicircle of R₀/Δx = 20 in 2D relaxed to t = 15 without gravity on a wall 8 R₀ wide,
 circle fit :func:`isph.measure.contact_angle.contact_angle_capfit` averaged over
 t ≥ 11.25).  The ratio for a requested θ is interpolated linearly in cos θ between
@@ -86,10 +86,23 @@ profile fit's angle hardly depends on the gravity: 0.3 reads 144.7° at Bo 0.5 a
 clamp of the deficit wall pressure went (:mod:`isph.pressure`): with it 0.3 read 147.6°
 and 0.28, 0.27, 0.25 lifted off (the first row jumped to 2.85 Δx off the wall
 particles), so 150° was out of reach; rows from 0.35 to 1.0 moved by 0.9° or less.
-Every row is measured without density relaxation (``numerics.density_relaxation: 0``).
-On the deficit wall α = 0.05 wets 3–4° less (0.5412: 110.22° → 107.21° at R₀/Δx 20), so
-a calibrated deficit-wall run with α > 0 is refused (:func:`isph.setup.strength_ratio`);
-on the mirror wall it moves 30° by +0.4° (30.44° at R₀/Δx 40, h/Δx 3.5) and is allowed.
+Density relaxation (``numerics.density_relaxation`` α, :mod:`isph.pressure`) is part of a
+calibration's identity (column ``density_relaxation``, a key of :data:`KEYS`): a calibrated
+run uses only the rows measured at its own α, and an α without rows is refused naming the
+key.  On the deficit wall α matters: it takes out the dense packing above the wall (kernel
+fill 1.06–1.14 → 1.03–1.05) that lets the projection's base mode pass −1 near R₀/Δx 80,
+and the same ratio wets more: by ≤ 1.3° from 1.0 to 0.7 (40–90°), 2.3–2.6° at 0.6–0.5,
+4–9° from 0.4 to 0.25 (at α = 0: 128.7° → 157.6°; the α = 0 drops there rock, sd
+0.5–7°, these 0.4–2.4°).  Deficit wall with α = 0.05 (same runs, session 25):
+
+    s_ls/s_ll   0.2*   0.22*  0.24*  0.25*  0.26*  0.27*  0.28*  0.3*   0.35*  0.4*   0.5    0.6    0.7    0.8    0.9    1.0
+    angle       166.4  157.7  151.1  148.9  146.9  145.0  142.9  139.3  131.4  124.7  112.3  100.8   88.7   75.5   60.0   39.9
+    sd            5.0    4.3    1.4    2.4    1.2    0.6    1.1    0.6    0.6    0.4    0.3    0.4    0.3    0.2    0.1    0.2
+
+(* at Bo 0.5; below 0.24 the drop rocks, sd 4–5°.)  On the mirror wall α = 0.05 moves the
+angle by 0.6° or less (h/Δx 3.5, the capillary rise's and the slot plug's setting; 0.5 /
+0.7 / 0.9 / 1.0 / 1.08: 124.1 / 95.9 / 63.3 / 41.2 / 22.7° against 124.5 / 96.1 / 63.5 /
+40.8 / 22.1° at α = 0; 30° takes s_ls/s_ll 1.0523 against 1.0510).
 
 Rows are written by
 
@@ -107,6 +120,16 @@ Rows are written by
         --ratios 0.5,0.6,0.7,0.8,0.9,1.0 --write
     python -m isph.wetting --dim 2 --h-ratio 3.75 --wall-pressure deficit --bond 0.5 \
         --ratios 0.25,0.26,0.27,0.28,0.3,0.35,0.4 --write
+
+    python -m isph.wetting --dim 2 --h-ratio 3.75 --wall-pressure deficit \
+        --density-relaxation 0.05 --ratios 0.5,0.6,0.7,0.8,0.9,1.0 --write
+    python -m isph.wetting --dim 2 --h-ratio 3.75 --wall-pressure deficit \
+        --density-relaxation 0.05 --bond 0.5 \
+        --ratios 0.2,0.22,0.24,0.25,0.26,0.27,0.28,0.3,0.35,0.4 --write
+    python -m isph.wetting --dim 2 --h-ratio 3.5 --density-relaxation 0.05 \
+        --ratios 0.5,0.6,0.7,0.8,0.9 --write
+    python -m isph.wetting --dim 2 --h-ratio 3.5 --density-relaxation 0.05 \
+        --ratios 0.95,1.0,1.04,1.08 --radius-dx 40 --write
 
 (one sessile run per ratio; 2D ≈ 25 s each on one core at R₀/Δx = 20, ≈ 5 min at 40;
 ``--keep DIR`` keeps the run files);
@@ -130,9 +153,10 @@ from . import tables
 from .config import ConfigError
 
 TABLE = Path(__file__).with_name("data") / "wetting_calibration.csv"
-KEYS = ("dim", "h_ratio", "pressure_gradient", "wall_pressure")
-FIELDS = KEYS + ("ratio", "angle_capfit", "angle_capfit_sd", "angle_paper", "standoff",
-                 "radius_dx", "t_end", "status", "wall_s", "bond")
+#: a calibration's identity: the settings that change the angle a strength ratio gives
+KEYS = ("dim", "h_ratio", "pressure_gradient", "wall_pressure", "density_relaxation")
+FIELDS = KEYS[:4] + ("ratio", "angle_capfit", "angle_capfit_sd", "angle_paper", "standoff",
+                     "radius_dx", "t_end", "status", "wall_s", "bond", "density_relaxation")
 #: the sessile run of a calibration row (units: R₀ = 1, ρ = σ = 1, μ = 0.05)
 #: wall_width: the wall's extent [R₀], wide enough for the base of a 15° cap (2D: 6.0 R₀)
 RUN = {2: {"radius_dx": 20, "t_end": 15.0, "every": 0.25, "wall_width": 8.0},
@@ -143,7 +167,7 @@ class WettingCalibrationMissing(ConfigError):
     """No (or too little) tabulated wetting for the requested combination or angle."""
 
 
-def _check(dim, h_ratio, pressure_gradient, wall_pressure):
+def _check(dim, h_ratio, pressure_gradient, wall_pressure, density_relaxation=0.0):
     if dim not in (2, 3):
         raise ValueError(f"dim must be 2 or 3, got {dim!r}")
     if not (isinstance(h_ratio, (int, float)) and math.isfinite(h_ratio) and h_ratio > 0):
@@ -153,61 +177,74 @@ def _check(dim, h_ratio, pressure_gradient, wall_pressure):
                          f"got {pressure_gradient!r}")
     if wall_pressure not in ("mirror", "deficit"):
         raise ValueError(f"wall_pressure must be 'mirror' or 'deficit', got {wall_pressure!r}")
+    if not (isinstance(density_relaxation, (int, float)) and math.isfinite(density_relaxation)
+            and 0.0 <= density_relaxation <= 1.0):
+        raise ValueError(f"density_relaxation must be a number in [0, 1], "
+                         f"got {density_relaxation!r}")
 
 
 def read_table(path=TABLE):
-    """Rows of the table as dicts (numbers converted; a row without ``bond``, as written
-    before that column existed, was measured without gravity: bond 0)."""
+    """Rows of the table as dicts (numbers converted; a row without ``bond`` or
+    ``density_relaxation``, as written before those columns existed, was measured without
+    gravity and without density relaxation: 0)."""
     rows = tables.read_rows(path, FIELDS, text=("pressure_gradient", "wall_pressure", "status"),
                             ints=("dim", "radius_dx"))
     for r in rows:
         r["bond"] = r["bond"] or 0.0
+        r["density_relaxation"] = r["density_relaxation"] or 0.0
     return rows
 
 
-def _same(r, dim, h_ratio, pressure_gradient, wall_pressure):
+def _same(r, dim, h_ratio, pressure_gradient, wall_pressure, density_relaxation):
     return (r["dim"] == dim and r["pressure_gradient"] == pressure_gradient
             and r["wall_pressure"] == wall_pressure
-            and math.isclose(r["h_ratio"], h_ratio, rel_tol=0, abs_tol=1e-9))
+            and math.isclose(r["h_ratio"], h_ratio, rel_tol=0, abs_tol=1e-9)
+            and math.isclose(r["density_relaxation"], density_relaxation, rel_tol=0,
+                             abs_tol=1e-9))
 
 
-def _usable_rows(dim, h_ratio, pressure_gradient, wall_pressure, path):
+def _usable_rows(dim, h_ratio, pressure_gradient, wall_pressure, path, density_relaxation=0.0):
     """The combination's rows that ended 'ok' with an angle, sorted by ratio; raises if
     fewer than two."""
-    _check(dim, h_ratio, pressure_gradient, wall_pressure)
+    _check(dim, h_ratio, pressure_gradient, wall_pressure, density_relaxation)
     table = read_table(path)
-    rows = [r for r in table if _same(r, dim, h_ratio, pressure_gradient, wall_pressure)
+    rows = [r for r in table
+            if _same(r, dim, h_ratio, pressure_gradient, wall_pressure, density_relaxation)
             and r["status"] == "ok" and r["angle_capfit"] is not None]
     if len(rows) < 2:
         have = sorted({tuple(r[k] for k in KEYS) for r in table})
         raise WettingCalibrationMissing(
             f"config key 'wall.wetting_model': no wetting calibration for dim={dim}, "
             f"numerics.h_ratio={h_ratio}, numerics.pressure_gradient={pressure_gradient}, "
-            f"numerics.wall_pressure={wall_pressure} (tabulated: {have}); compute it with "
+            f"numerics.wall_pressure={wall_pressure}, numerics.density_relaxation="
+            f"{density_relaxation} (tabulated {KEYS}: {have}); compute it with "
             f"`python -m isph.wetting --dim {dim} --h-ratio {h_ratio} --pressure-gradient "
-            f"{pressure_gradient} --wall-pressure {wall_pressure} --write` or use "
-            f"wall.wetting_model: eq24")
+            f"{pressure_gradient} --wall-pressure {wall_pressure} --density-relaxation "
+            f"{density_relaxation} --ratios ... --write` or use wall.wetting_model: eq24")
     return sorted(rows, key=lambda r: r["ratio"])
 
 
-def curve(dim, h_ratio, pressure_gradient, wall_pressure, path=TABLE):
+def curve(dim, h_ratio, pressure_gradient, wall_pressure, path=TABLE, density_relaxation=0.0):
     """(ratios, cos θ_macro) of the usable rows, sorted by ratio; raises if none."""
-    rows = _usable_rows(dim, h_ratio, pressure_gradient, wall_pressure, path)
+    rows = _usable_rows(dim, h_ratio, pressure_gradient, wall_pressure, path,
+                        density_relaxation)
     return (np.array([r["ratio"] for r in rows]),
             np.cos(np.radians([r["angle_capfit"] for r in rows])))
 
 
 def ratio_for_angle(theta_deg, dim, h_ratio, pressure_gradient, wall_pressure, path=TABLE,
-                    gravity=None):
+                    gravity=None, density_relaxation=0.0):
     """s_ls/s_ll whose relaxed sessile drop meets the wall at θ (its macroscopic angle:
     circle fit, or the Young–Laplace fit for rows measured under gravity), by linear
     interpolation in cos θ of the tabulated rows.  ``gravity`` (the run's vector, if
     given): an angle whose rows needed gravity to keep the drop on the wall (``bond`` >
-    0) is refused for a run without any."""
+    0) is refused for a run without any.  ``density_relaxation``: the run's α
+    (``numerics.density_relaxation``); only rows measured at that α are used."""
     if not (isinstance(theta_deg, (int, float)) and math.isfinite(theta_deg)
             and 0.0 < theta_deg < 180.0):
         raise ValueError(f"contact angle must be in (0, 180) degrees, got {theta_deg!r}")
-    rows = _usable_rows(dim, h_ratio, pressure_gradient, wall_pressure, path)
+    rows = _usable_rows(dim, h_ratio, pressure_gradient, wall_pressure, path,
+                        density_relaxation)
     ratio = np.array([r["ratio"] for r in rows])
     c = np.cos(np.radians([r["angle_capfit"] for r in rows]))
     if np.any(np.diff(c) <= 0):
@@ -221,7 +258,8 @@ def ratio_for_angle(theta_deg, dim, h_ratio, pressure_gradient, wall_pressure, p
         raise WettingCalibrationMissing(
             f"config key 'wall.contact_angle_deg': {theta_deg}° is outside the calibrated "
             f"range {lo:.1f}°–{hi:.1f}° (strength ratios {ratio[0]:g}–{ratio[-1]:g}) for "
-            f"dim={dim}, h/Δx={h_ratio}, {pressure_gradient}, {wall_pressure}; extend the "
+            f"dim={dim}, h/Δx={h_ratio}, {pressure_gradient}, {wall_pressure}, "
+            f"density_relaxation {density_relaxation:g}; extend the "
             "table with `python -m isph.wetting ... --ratios ...` or use wetting_model: eq24")
     if gravity is not None and not np.any(np.asarray(gravity, dtype=float)):
         k = int(np.clip(np.searchsorted(c, want), 1, len(c) - 1))
@@ -242,13 +280,13 @@ def _check_bond(bond):
 
 
 def sessile_config(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx=None,
-                   t_end=None, overrides=None, bond=0.0):
+                   t_end=None, overrides=None, bond=0.0, density_relaxation=0.0):
     """The calibration's sessile run as a resolved Config (``overrides``: dotted keys set
     on top, e.g. another ``wall.adhesion``; benchmarks/sessile_adhesion.py).  ``bond``:
     the Bond number ρgR₀²/σ of a gravity into the wall (0: none), for ratios whose drop
-    leaves the wall without it."""
+    leaves the wall without it.  ``density_relaxation``: ``numerics.density_relaxation``."""
     from . import config as _config
-    _check(dim, h_ratio, pressure_gradient, wall_pressure)
+    _check(dim, h_ratio, pressure_gradient, wall_pressure, density_relaxation)
     bond = _check_bond(bond)
     d = RUN[dim]
     n = int(radius_dx if radius_dx is not None else d["radius_dx"])
@@ -256,7 +294,8 @@ def sessile_config(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius
            "geometry": {"radius": 1.0, "wall_width": d["wall_width"]},
            "numerics": {"dx": 1.0 / n, "h_ratio": float(h_ratio),
                         "t_end": float(t_end if t_end is not None else d["t_end"]),
-                        "pressure_gradient": pressure_gradient, "wall_pressure": wall_pressure},
+                        "pressure_gradient": pressure_gradient, "wall_pressure": wall_pressure,
+                        "density_relaxation": float(density_relaxation)},
            "fluid": {"rho": 1.0, "sigma": 1.0, "mu": 0.05},
            "wall": {"strength_ratio": float(ratio)},
            "output": {"every": d["every"], "progress": False}}
@@ -266,7 +305,7 @@ def sessile_config(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius
 
 
 def measure_row(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx=None,
-                t_end=None, overrides=None, bond=0.0, keep=None):
+                t_end=None, overrides=None, bond=0.0, keep=None, density_relaxation=0.0):
     """Run one calibration drop; the table row (status 'ok', or why not).  ``overrides``,
     ``bond``: as for :func:`sessile_config`; ``keep``: a folder to keep the run file in
     (``sessile_`` + :func:`row_name` + ``.h5``; default: a temporary file, deleted).
@@ -276,11 +315,11 @@ def measure_row(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx
     from .measure.capillary import measure_contact_angle
     from .run import run
     cfg = sessile_config(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx, t_end,
-                         overrides, bond)
+                         overrides, bond, density_relaxation)
     row = {"dim": dim, "h_ratio": float(h_ratio), "pressure_gradient": pressure_gradient,
            "wall_pressure": wall_pressure, "ratio": float(ratio),
            "radius_dx": int(round(1.0 / cfg["numerics.dx"])), "t_end": cfg["numerics.t_end"],
-           "bond": float(bond)}
+           "bond": float(bond), "density_relaxation": float(density_relaxation)}
     name = f"sessile_{row_name(row)}.h5"
     if keep is not None:
         os.makedirs(keep, exist_ok=True)
@@ -307,17 +346,18 @@ def measure_row(dim, h_ratio, pressure_gradient, wall_pressure, ratio, radius_dx
 
 def row_name(r):
     """A row's run as a file-name stem, every setting that makes the run in it:
-    ``d{dim}_hr{h/Δx}_{gradient}_{wall}_r{ratio}_n{R₀/Δx}_t{t_end}_bo{Bond}`` (the kept
-    run files, the ``wetting_calibration`` rule's row files)."""
+    ``d{dim}_hr{h/Δx}_{gradient}_{wall}_r{ratio}_n{R₀/Δx}_t{t_end}_bo{Bond}_a{α}`` (the
+    kept run files, the ``wetting_calibration`` rule's row files)."""
     return (f"d{int(r['dim'])}_hr{float(r['h_ratio']):g}_{r['pressure_gradient']}"
             f"_{r['wall_pressure']}_r{float(r['ratio']):g}_n{int(r['radius_dx'])}"
-            f"_t{float(r['t_end']):g}_bo{float(r['bond']):g}")
+            f"_t{float(r['t_end']):g}_bo{float(r['bond']):g}"
+            f"_a{float(r.get('density_relaxation') or 0.0):g}")
 
 
 def row_key(r):
     """A table row's identity, also its sort order: combination and strength ratio."""
     return (r["dim"], r["pressure_gradient"], r["wall_pressure"], round(r["h_ratio"], 9),
-            round(r["ratio"], 9))
+            round(r.get("density_relaxation") or 0.0, 9), round(r["ratio"], 9))
 
 
 def write_rows(new, path=TABLE):
@@ -350,6 +390,8 @@ def main(argv=None):
     ap.add_argument("--bond", type=float, default=0.0,
                     help="Bond number ρgR₀²/σ of a gravity into the wall (default 0: none); "
                          "the angle is then the Young–Laplace profile fit's")
+    ap.add_argument("--density-relaxation", type=float, default=0.0,
+                    help="numerics.density_relaxation α of the runs (default 0)")
     ap.add_argument("--jobs", type=int, default=1, help="runs at once (one thread each)")
     ap.add_argument("--write", action="store_true", help="write the rows into the table")
     ap.add_argument("--table", default=str(TABLE), help="table path (default: %(default)s)")
@@ -366,8 +408,12 @@ def main(argv=None):
         _check_bond(a.bond)
     except ValueError as e:
         ap.error(f"--bond: {e}")
+    try:
+        _check(a.dim, a.h_ratio, a.pressure_gradient, a.wall_pressure, a.density_relaxation)
+    except ValueError as e:
+        ap.error(str(e))
     jobs = [(a.dim, a.h_ratio, a.pressure_gradient, a.wall_pressure, r, a.radius_dx, a.t_end,
-             None, a.bond, a.keep) for r in ratios]
+             None, a.bond, a.keep, a.density_relaxation) for r in ratios]
     def collect(results):
         rows = []
         for row in results:

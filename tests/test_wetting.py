@@ -148,6 +148,7 @@ def test_rows_without_a_bond_column_read_as_no_gravity(tmp_path):
                  "2,3.75,renormalised,mirror,0.5,124.5,0.5,,2.1,20,15,ok,25\n")
     (row,) = wetting.read_table(p)
     assert row["bond"] == 0.0 and row["angle_capfit"] == 124.5
+    assert row["density_relaxation"] == 0.0
 
 
 def test_calibration_run_with_gravity_into_the_wall():
@@ -166,6 +167,9 @@ def test_calibration_run_with_gravity_into_the_wall():
     for bad in ("1.0,x", "-1", "nan"):
         with pytest.raises(SystemExit):
             wetting.main(["--ratios", bad])
+    for bad in ("-0.1", "nan", "2"):
+        with pytest.raises(SystemExit):
+            wetting.main(["--ratios", "0.3", "--density-relaxation", bad])
 
 
 def test_angle_calibrated_under_gravity_needs_gravity(tmp_path):
@@ -193,26 +197,49 @@ def test_calibration_run_files_are_kept_on_request(tmp_path):
     wetting.main(["--ratios", "0.9", "--radius-dx", "5", "--t-end", "0.25", "--keep",
                   str(keep), "--write", "--table", str(table)])
     (f,) = keep.glob("*.h5")
-    assert f.name == "sessile_d2_hr3.75_renormalised_mirror_r0.9_n5_t0.25_bo0.h5"
+    assert f.name == "sessile_d2_hr3.75_renormalised_mirror_r0.9_n5_t0.25_bo0_a0.h5"
     from isph.io import read_last_frame
     assert read_last_frame(f).t == pytest.approx(0.25)
     (row,) = wetting.read_table(table)
     assert row["ratio"] == 0.9 and row["radius_dx"] == 5
 
 
-def test_calibrated_deficit_wall_refuses_density_relaxation():
-    """The table has no density-relaxation axis.  On the deficit wall α = 0.05 moves the
-    angle by 3–4° (s_ls/s_ll 0.5412: 110.22° → 107.21° at R₀/Δx 20, 112.22° → 107.86° at 40,
-    session 24), so a calibrated run with it is a configuration error naming the key; on
-    the mirror wall (the capillary rise's setting) it moves 30° by +0.4° and is allowed."""
+def test_density_relaxation_selects_its_own_rows(tmp_path):
+    """α (``numerics.density_relaxation``) is part of a calibration's identity: rows at
+    α = 0.05 are used for a run at 0.05 only, and an α without rows is refused naming the
+    key (on the deficit wall α = 0.05 moves the angle by 3–4°, session 24)."""
+    rows = [dict(KEY, ratio=r, angle_capfit=a, angle_capfit_sd=0.5, angle_paper=None,
+                 standoff=1.2, radius_dx=20, t_end=15.0, status="ok", wall_s=1.0,
+                 density_relaxation=al)
+            for r, a, al in [(0.5, 120.0, 0.0), (1.0, 60.0, 0.0),
+                             (0.5, 110.0, 0.05), (1.0, 50.0, 0.05)]]
+    p = tmp_path / "wet.csv"
+    wetting.write_rows(rows, p)
+    assert len(wetting.read_table(p)) == 4  # same ratio, other α: both rows kept
+    assert wetting.ratio_for_angle(90.0, **KEY, path=p) == pytest.approx(0.75)
+    a = wetting.ratio_for_angle(110.0, **KEY, path=p, density_relaxation=0.05)
+    assert a == pytest.approx(0.5)
+    with pytest.raises(wetting.WettingCalibrationMissing, match="density_relaxation"):
+        wetting.ratio_for_angle(90.0, **KEY, path=p, density_relaxation=0.1)
+    with pytest.raises(ValueError, match="density_relaxation"):
+        wetting.ratio_for_angle(90.0, **KEY, path=p, density_relaxation=-0.1)
+
+
+def test_calibrated_run_uses_the_rows_of_its_density_relaxation():
+    """The shipped deficit-wall rows at α = 0.05 wet more than those at α = 0 for the same
+    ratio (0.5: 112.3° against 114.9°, session 25), so a calibrated 120° takes a smaller
+    s_ls/s_ll with α; an α that is not tabulated is a configuration error naming the key."""
     raw = {"scene": "sessile_drop", "gravity": [0.0, -0.5],
            "wall": {"contact_angle_deg": 120.0, "wetting_model": "calibrated"},
            "numerics": {"pressure_gradient": "renormalised", "wall_pressure": "deficit",
-                        "density_relaxation": 0.05}}
+                        "density_relaxation": 0.0}}
+    r0 = strength_ratio(config.resolve(raw))
+    raw["numerics"]["density_relaxation"] = 0.05
+    r5 = strength_ratio(config.resolve(raw))
+    assert 0.4 < r5 < r0 - 0.01 < 0.6
+    raw["numerics"]["density_relaxation"] = 0.1
     with pytest.raises(ConfigError, match="numerics.density_relaxation"):
         derive(config.resolve(raw))
-    raw["numerics"]["density_relaxation"] = 0.0
-    assert 0.4 < strength_ratio(config.resolve(raw)) < 0.5
     mirror = {"scene": "sessile_drop", "wall": {"contact_angle_deg": 30.0,
                                                 "wetting_model": "calibrated"},
               "numerics": {"pressure_gradient": "renormalised", "h_ratio": 3.5,

@@ -42,7 +42,7 @@ rule fig_wetting:
 #                                              R0/dx 20, 6-7 min at 40; 3D rows ~2 min)
 #
 # Outputs:
-#   results/wetting_calibration/rows/d{dim}_hr{h}_{gradient}_{wall}_r{ratio}_n{R0/dx}_t{t_end}_bo{Bond}.csv
+#   results/wetting_calibration/rows/d{dim}_hr{h}_{gradient}_{wall}_r{ratio}_n{R0/dx}_t{t_end}_bo{Bond}_a{alpha}.csv
 #   results/wetting_calibration/wetting_calibration.csv   the regenerated table
 #   results/wetting_calibration/compare.md                regenerated angle beside the shipped one
 # To ship the regenerated table: cp results/wetting_calibration/wetting_calibration.csv isph/data/
@@ -53,7 +53,7 @@ if str(REPO) not in _wet_sys.path:
 from isph import wetting as _wet  # noqa: E402
 
 WET_ROW = ("results/wetting_calibration/rows/"
-           "d{dim}_hr{h_ratio}_{gradient}_{wall}_r{ratio}_n{radius_dx}_t{t_end}_bo{bond}.csv")
+           "d{dim}_hr{h_ratio}_{gradient}_{wall}_r{ratio}_n{radius_dx}_t{t_end}_bo{bond}_a{alpha}.csv")
 # (the stem is isph.wetting.row_name's; WET_ROW spells the same fields as wildcards)
 WET_ROWS = [f"results/wetting_calibration/rows/{_wet.row_name(r)}.csv"
             for r in _wet.read_table()]
@@ -69,10 +69,10 @@ rule wetting_calibration_row:
         WET_ROW,
     log:
         "results/logs/wetting_calibration/"
-        "d{dim}_hr{h_ratio}_{gradient}_{wall}_r{ratio}_n{radius_dx}_t{t_end}_bo{bond}.log",
+        "d{dim}_hr{h_ratio}_{gradient}_{wall}_r{ratio}_n{radius_dx}_t{t_end}_bo{bond}_a{alpha}.log",
     benchmark:
         ("results/benchmarks/wetting_calibration/"
-         "d{dim}_hr{h_ratio}_{gradient}_{wall}_r{ratio}_n{radius_dx}_t{t_end}_bo{bond}.tsv")
+         "d{dim}_hr{h_ratio}_{gradient}_{wall}_r{ratio}_n{radius_dx}_t{t_end}_bo{bond}_a{alpha}.tsv")
     wildcard_constraints:
         dim="[23]",
         gradient="symmetric|renormalised",
@@ -82,6 +82,7 @@ rule wetting_calibration_row:
         ratio=r"[0-9.]+",
         t_end=r"[0-9.]+",
         bond=r"[0-9.]+",
+        alpha=r"[0-9.]+",
     params:
         py=PY,
     threads: 1
@@ -94,7 +95,8 @@ rule wetting_calibration_row:
         "{params.py} -m isph.wetting --dim {wildcards.dim} --h-ratio {wildcards.h_ratio} "
         "--pressure-gradient {wildcards.gradient} --wall-pressure {wildcards.wall} "
         "--ratios {wildcards.ratio} --radius-dx {wildcards.radius_dx} "
-        "--t-end {wildcards.t_end} --bond {wildcards.bond} --write --table {output} > {log} 2>&1"
+        "--t-end {wildcards.t_end} --bond {wildcards.bond} "
+        "--density-relaxation {wildcards.alpha} --write --table {output} > {log} 2>&1"
 
 
 rule wetting_calibration_compare:
