@@ -47,6 +47,7 @@ aliases:
   numerics.free_surface: fs
   numerics.pressure_gradient: pg
   numerics.wall_pressure: wp
+  numerics.density_relaxation: alpha
   fluid.sigma_model: sm
   numerics.dx: dx
   fluid.sigma: sigma
@@ -261,6 +262,10 @@ wetting:                       # macroscopic angle (cap fit; with gravity the Yo
       # dewetting on the deficit wall, held down by gravity (Bond 0.5, as its table)
       - {dim: 2, wall.contact_angle_deg: 120, gravity: [0.0, -0.5],
          numerics.wall_pressure: deficit}
+      # ... and with density relaxation, which keeps its packing from the base mode
+      # (isph/pressure.py; the table has rows of its own for it)
+      - {dim: 2, wall.contact_angle_deg: 120, gravity: [0.0, -0.5],
+         numerics.wall_pressure: deficit, numerics.density_relaxation: 0.05}
   paper:
     set: {resolution: 40, numerics.t_end: 15.0, output.every: 0.1,
           numerics.pressure_gradient: renormalised}
@@ -277,6 +282,14 @@ wetting:                       # macroscopic angle (cap fit; with gravity the Yo
          numerics.wall_pressure: deficit}
       - {dim: 2, wall.contact_angle_deg: 150, gravity: [0.0, -0.5],
          numerics.wall_pressure: deficit}
+      - {dim: 2, wall.contact_angle_deg: 110, numerics.wall_pressure: deficit,
+         numerics.density_relaxation: 0.05}
+      - {dim: 2, wall.contact_angle_deg: 120, gravity: [0.0, -0.5],
+         numerics.wall_pressure: deficit, numerics.density_relaxation: 0.05}
+      - {dim: 2, wall.contact_angle_deg: 140, gravity: [0.0, -0.5],
+         numerics.wall_pressure: deficit, numerics.density_relaxation: 0.05}
+      - {dim: 2, wall.contact_angle_deg: 150, gravity: [0.0, -0.5],
+         numerics.wall_pressure: deficit, numerics.density_relaxation: 0.05}
       # 3D (h/dx 3, the 3D table's): R0/dx 16 against the table's 10 (45-115 deg) and
       # 20 (ratios >= 1: 30 deg and below); t_end and frames as the table's rows
       - {dim: 3, wall.contact_angle_deg: 30, resolution: 16, numerics.h_ratio: 3.0,

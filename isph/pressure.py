@@ -76,9 +76,9 @@ without the clamp it dies out from the same state within 20 steps (|v| 0.31 → 
 The clamp also lifted strongly dewetting drops off (s_ls/s_ll ≤ 0.28 at Bo 0.5,
 :mod:`isph.wetting`); without it they stay on the wall.  The mode itself stays: its
 eigenvalue goes on falling with the drop (−0.59 / −0.87 at R₀/Δx 40 / 60 relaxed without
-the clamp) and passes −1 near R₀/Δx 80 (−1.03), where a 110° drop rings by itself.  So the
-deficit wall serves 2D drops up to R₀/Δx ≈ 60 at h/Δx 3.75; check a larger scene with
-``isph measure projection`` (most negative eigenvalue > −1).  Its cause is the packing:
+the clamp) and passes −1 near R₀/Δx 80 (−1.03), where a 110° drop rings by itself.  So
+without density relaxation the deficit wall serves 2D drops up to R₀/Δx ≈ 60 at h/Δx
+3.75; check a larger scene with ``isph measure projection`` (most negative eigenvalue > −1).  Its cause is the packing:
 the deficit wall packs the liquid above it densely (kernel fill 1.06–1.14 over the
 lowest 8 Δx of the 110° drop at R₀/Δx 40 and 60, 1.09–1.17 at 80; mirror wall 0.92–1.02),
 which the divergence-free projection never undoes.  With the one-sided density

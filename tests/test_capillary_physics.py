@@ -216,17 +216,21 @@ def test_calibrated_wetting_has_no_contact_angle_hysteresis(tmp_path, theta0):
     assert abs(r["angle_capfit_late_mean"] - 60.0) < 3.0
 
 
-def test_calibrated_dewetting_angle_under_gravity(tmp_path):
+@pytest.mark.parametrize("alpha", [0.0, 0.05])
+def test_calibrated_dewetting_angle_under_gravity(tmp_path, alpha):
     """Dewetting on the deficit wall: the table's rows above 115° were measured at
     ρgR₀²/σ = 0.5 (without gravity those drops leave the wall) and their angle is the
     Young–Laplace profile fit's.  At R₀/Δx = 10, half the calibration's size, the 120°
     drop (s_ls/s_ll 0.461) reads 117.4 ± 1.8° by that fit (late mean ± sd, t = 7.5–10,
     ≈ 10 s; 117.1 ± 1.3° with the table before session 24), where the circle fit reads
-    104.6°: gravity flattens it; the 3° target is the issue's.  Without gravity the same request is a configuration error."""
+    104.6°: gravity flattens it; the 3° target is the issue's.  With density relaxation
+    0.05 (the table's α = 0.05 rows, s_ls/s_ll 0.437): 120.04 ± 2.77°, circle fit 106.8°
+    (session 25).  Without gravity the same request is a configuration error."""
     raw = {"scene": "sessile_drop", "gravity": [0.0, -0.5],
            "wall": {"contact_angle_deg": 120.0, "wetting_model": "calibrated"}}
     over = {"numerics.dx": 0.1, "numerics.t_end": 10.0, "output.every": 0.2,
-            "numerics.pressure_gradient": "renormalised", "numerics.wall_pressure": "deficit"}
+            "numerics.pressure_gradient": "renormalised", "numerics.wall_pressure": "deficit",
+            "numerics.density_relaxation": alpha}
     p = _run(tmp_path, "dewet120", raw, **over)
     r = METRICS["contact_angle"](p)
     assert not r["detached"]

@@ -38,8 +38,10 @@ rule fig_wetting:
 # relaxed sessile drop each, at the row's own R0/dx and t_end) and compare the angles.
 # Not part of the default target.
 #
-#   snakemake --cores 2 wetting_calibration    ~45 min on 2 cores (2D rows 25-50 s at
-#                                              R0/dx 20, 6-7 min at 40; 3D rows ~2 min)
+#   snakemake --cores 2 wetting_calibration    ~2.3 h on 2 cores: 78 rows, 4.5 h on one
+#                                              core by the table's wall_s column (2D
+#                                              rows 15-50 s at R0/dx 20, 4-7 min at 40;
+#                                              3D rows ~2 min at R0/dx 10, 32-44 min at 20)
 #
 # Outputs:
 #   results/wetting_calibration/rows/d{dim}_hr{h}_{gradient}_{wall}_r{ratio}_n{R0/dx}_t{t_end}_bo{Bond}_a{alpha}.csv
