@@ -983,7 +983,7 @@ def fig_wetting(df, calibration):
     pressure), with Eq. 24's θ(s_ls/s_ll); (b) the study's drops: measured (macroscopic
     angle, late mean: cap fit, under gravity the Young–Laplace fit) against requested θ
     with Eq. 24's s_ls and with the calibrated one, per wall (squares: deficit wall with
-    gravity), and the paper's six-particle method for comparison (open markers)."""
+    gravity; diamonds: the same with density relaxation α), and the paper's six-particle method for comparison (open markers)."""
     fig, (ax, axb) = plt.subplots(1, 2, figsize=(7.6, 3.2))
     r = np.linspace(0.02, 1.0, 100)
     ax.plot(r, np.degrees(np.arccos(2 * r - 1)), "k--", lw=0.9, label="Eq. 24")
@@ -1009,11 +1009,16 @@ def fig_wetting(df, calibration):
     th = np.array([0.0, 180.0])
     axb.fill_between(th, th - 3, th + 3, color="0.85", label="±3°")
     axb.plot(th, th, "k--", lw=0.8)
-    d = _fill(df.copy(), {"wall.wetting_model": "eq24", "numerics.wall_pressure": "mirror"})
+    d = _fill(df.copy(), {"wall.wetting_model": "eq24", "numerics.wall_pressure": "mirror",
+                          "numerics.density_relaxation": 0.0})
+    alphas = sorted(set(_floats(d["numerics.density_relaxation"])) - {0.0})
     k = 0
+    variants = [("mirror", 0.0, "o"), ("deficit", 0.0, "s")] + [("deficit", a, "D")
+                                                               for a in alphas]
     for model in ("eq24", "calibrated"):
-        for wall, marker in (("mirror", "o"), ("deficit", "s")):
-            s = d[(d["wall.wetting_model"] == model) & (d["numerics.wall_pressure"] == wall)]
+        for wall, alpha, marker in variants:
+            s = d[(d["wall.wetting_model"] == model) & (d["numerics.wall_pressure"] == wall)
+                  & np.isclose(_floats(d["numerics.density_relaxation"]), alpha)]
             s = s.sort_values("wall.contact_angle_deg")
             paper = (_floats(s["contact_angle.angle_paper_late_mean"])
                      if "contact_angle.angle_paper_late_mean" in s else np.full(len(s), np.nan))
@@ -1022,7 +1027,8 @@ def fig_wetting(df, calibration):
                 continue
             # the measured column is the macroscopic angle: the cap fit, or under gravity
             # the Young–Laplace profile fit (isph measure contact_angle: angle_macro)
-            tag = f"{model}" + (", deficit wall + gravity" if wall == "deficit" else "")
+            tag = (f"{model}" + (", deficit wall + gravity" if wall == "deficit" else "")
+                   + (f", α {alpha:g}" if alpha else ""))
             axb.plot(s["wall.contact_angle_deg"], _floats(s["measured"]), marker=marker,
                      color=f"C{k}", label=f"{tag}: macroscopic")
             if np.isfinite(paper).any():
