@@ -983,7 +983,8 @@ def fig_wetting(df, calibration):
     pressure), with Eq. 24's θ(s_ls/s_ll); (b) the study's drops: measured (macroscopic
     angle, late mean: cap fit, under gravity the Young–Laplace fit) against requested θ
     with Eq. 24's s_ls and with the calibrated one, per wall (squares: deficit wall with
-    gravity; diamonds: the same with density relaxation α), and the paper's six-particle method for comparison (open markers)."""
+    gravity; diamonds: the same with density relaxation α), and the paper's six-particle
+    method for comparison (open markers)."""
     fig, (ax, axb) = plt.subplots(1, 2, figsize=(7.6, 3.2))
     r = np.linspace(0.02, 1.0, 100)
     ax.plot(r, np.degrees(np.arccos(2 * r - 1)), "k--", lw=0.9, label="Eq. 24")

@@ -17,9 +17,9 @@ adhesion Σ φ_ls per area is 1.80 σ at 30° and 0.64 σ at 90° against Eq. 24
 
 ``wall.wetting_model: calibrated`` inverts the measured relation instead: the table
 ``isph/data/wetting_calibration.csv`` holds, per (dim, h/Δx, pressure gradient, wall
-pressure, density relaxation) and strength ratio s_ls/s_ll, the macroscopic angle of a relaxed sessile drop
-(semicircle of R₀/Δx = 20 in 2D relaxed to t = 15 without gravity on a wall 8 R₀ wide,
-circle fit :func:`isph.measure.contact_angle.contact_angle_capfit` averaged over
+pressure, density relaxation) and strength ratio s_ls/s_ll, the macroscopic angle of a
+relaxed sessile drop (semicircle of R₀/Δx = 20 in 2D relaxed to t = 15 without gravity
+on a wall 8 R₀ wide, circle fit :func:`isph.measure.contact_angle.contact_angle_capfit` averaged over
 t ≥ 11.25).  The ratio for a requested θ is interpolated linearly in cos θ between
 tabulated rows (which must be monotone); a θ outside the tabulated range is an error.
 This is a calibration on the sessile drop itself: the sessile angle at the calibration
@@ -159,8 +159,10 @@ from .config import ConfigError
 TABLE = Path(__file__).with_name("data") / "wetting_calibration.csv"
 #: a calibration's identity: the settings that change the angle a strength ratio gives
 KEYS = ("dim", "h_ratio", "pressure_gradient", "wall_pressure", "density_relaxation")
-FIELDS = KEYS[:4] + ("ratio", "angle_capfit", "angle_capfit_sd", "angle_paper", "standoff",
-                     "radius_dx", "t_end", "status", "wall_s", "bond", "density_relaxation")
+#: the table's columns (density_relaxation last: tables written before it read as α = 0)
+FIELDS = ("dim", "h_ratio", "pressure_gradient", "wall_pressure", "ratio", "angle_capfit",
+          "angle_capfit_sd", "angle_paper", "standoff", "radius_dx", "t_end", "status",
+          "wall_s", "bond", "density_relaxation")
 #: the sessile run of a calibration row (units: R₀ = 1, ρ = σ = 1, μ = 0.05)
 #: wall_width: the wall's extent [R₀], wide enough for the base of a 15° cap (2D: 6.0 R₀)
 RUN = {2: {"radius_dx": 20, "t_end": 15.0, "every": 0.25, "wall_width": 8.0},
