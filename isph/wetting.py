@@ -102,8 +102,8 @@ and the same ratio wets more: by ≤ 1.3° from 1.0 to 0.7 (40–90°), 2.3–2.
 (* at Bo 0.5; below 0.24 the drop rocks, sd 4–5°.)  Calibrated from these rows, finer
 drops hold their angle (the validation, README): 110° (no gravity) / 120° / 140° / 150°
 (Bo 0.5) read 110.0 / 120.2 / 140.7 / 152.4° at R₀/Δx 40 and 110.6 / 120.4 / 140.6 /
-152.7° at 60, 120° 120.85° at 80 (without α, from the α = 0 rows: 112.2 / 122.6 / 142.0 / 151.8° and 112.5 /
-123.7 / 142.5 / 152.1°).  On the mirror wall α = 0.05 moves the
+152.7° at 60, 120° 120.85° at 80 (without α, from the α = 0 rows: 112.2 / 122.6 / 142.0
+/ 151.8° and 112.5 / 123.7 / 142.5 / 152.1°).  On the mirror wall α = 0.05 moves the
 angle by 0.6° or less (h/Δx 3.5, the capillary rise's and the slot plug's setting; 0.5 /
 0.7 / 0.9 / 1.0 / 1.08: 124.1 / 95.9 / 63.3 / 41.2 / 22.7° against 124.5 / 96.1 / 63.5 /
 40.8 / 22.1° at α = 0; 30° takes s_ls/s_ll 1.0523 against 1.0510).
