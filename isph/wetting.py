@@ -95,17 +95,19 @@ and the same ratio wets more: by ≤ 1.3° from 1.0 to 0.7 (40–90°), 2.3–2.
 4–9° from 0.4 to 0.25 (at α = 0: 128.7° → 157.6°; the α = 0 drops there rock, sd
 0.5–7°, these 0.4–2.4°).  Deficit wall with α = 0.05 (same runs, session 25):
 
-    s_ls/s_ll   0.2*   0.22*  0.24*  0.25*  0.26*  0.27*  0.28*  0.3*   0.35*  0.4*   0.5    0.6    0.7    0.8    0.9    1.0
-    angle       166.4  157.7  151.1  148.9  146.9  145.0  142.9  139.3  131.4  124.7  112.3  100.8   88.7   75.5   60.0   39.9
-    sd            5.0    4.3    1.4    2.4    1.2    0.6    1.1    0.6    0.6    0.4    0.3    0.4    0.3    0.2    0.1    0.2
+    s_ls/s_ll   0.2*   0.22*  0.24*  0.25*  0.26*  0.27*  0.28*  0.3*   0.35*  0.4*   0.5    0.6    0.7    0.8    0.9    1.0    1.04†  1.08†
+    angle       166.4  157.7  151.1  148.9  146.9  145.0  142.9  139.3  131.4  124.7  112.3  100.8   88.7   75.5   60.0   39.9   32.6   23.9
+    sd            5.0    4.3    1.4    2.4    1.2    0.6    1.1    0.6    0.6    0.4    0.3    0.4    0.3    0.2    0.1    0.2    0.02   0.2
 
-(* at Bo 0.5; below 0.24 the drop rocks, sd 4–5°.)  Calibrated from these rows, finer
-drops hold their angle (the validation, README): 110° (no gravity) / 120° / 140° / 150°
-(Bo 0.5) read 110.0 / 120.2 / 140.7 / 152.4° at R₀/Δx 40 and 110.6 / 120.4 / 140.6 /
-152.7° at 60, 120° 120.85° at 80 (without α, from the α = 0 rows: 112.2 / 122.6 / 142.0
-/ 151.8° and 112.5 / 123.7 / 142.5 / 152.1°).  On the mirror wall α = 0.05 moves the
-angle by 0.6° or less (h/Δx 3.5, the capillary rise's and the slot plug's setting; 0.5 /
-0.7 / 0.9 / 1.0 / 1.08: 124.1 / 95.9 / 63.3 / 41.2 / 22.7° against 124.5 / 96.1 / 63.5 /
+(* at Bo 0.5; below 0.24 the drop rocks, sd 4–5°.  † R₀/Δx 40, as the mirror wall's
+rows below 40°.)  Calibrated from these rows, finer drops hold
+their angle (the validation, README): 110° (no gravity) / 120° / 140° / 150° (Bo 0.5)
+read 110.0 / 120.2 / 140.7 / 152.4° at R₀/Δx 40 and 110.6 / 120.4 / 140.6 / 152.7° at
+60, 120° 120.85° at 80, 30° 30.0 / 32.7° at 40 / 60 (still spreading at t = 15; a 20°
+cap recedes only to 22.9°: hysteresis, as on the mirror wall but weaker).  Without α,
+from the α = 0 rows: 112.2 / 122.6 / 142.0 / 151.8° and 112.5 / 123.7 / 142.5 /
+152.1°.  On the mirror wall α = 0.05 moves the angle by 0.6° or less (h/Δx 3.5, the
+capillary rise's and the slot plug's setting; 0.5 / 0.7 / 0.9 / 1.0 / 1.08: 124.1 / 95.9 / 63.3 / 41.2 / 22.7° against 124.5 / 96.1 / 63.5 /
 40.8 / 22.1° at α = 0; 30° takes s_ls/s_ll 1.0523 against 1.0510).
 
 Rows are written by
@@ -130,6 +132,8 @@ Rows are written by
     python -m isph.wetting --dim 2 --h-ratio 3.75 --wall-pressure deficit \
         --density-relaxation 0.05 --bond 0.5 \
         --ratios 0.2,0.22,0.24,0.25,0.26,0.27,0.28,0.3,0.35,0.4 --write
+    python -m isph.wetting --dim 2 --h-ratio 3.75 --wall-pressure deficit \
+        --density-relaxation 0.05 --ratios 1.04,1.08 --radius-dx 40 --jobs 2 --write
     python -m isph.wetting --dim 2 --h-ratio 3.5 --density-relaxation 0.05 \
         --ratios 0.5,0.6,0.7,0.8,0.9 --write
     python -m isph.wetting --dim 2 --h-ratio 3.5 --density-relaxation 0.05 \
