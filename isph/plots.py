@@ -985,6 +985,7 @@ def fig_wetting(df, calibration):
     with Eq. 24's s_ls and with the calibrated one, per wall (squares: deficit wall with
     gravity; diamonds: the same with density relaxation α), and the paper's six-particle
     method for comparison (open markers)."""
+    from .wetting import KEYS
     fig, (ax, axb) = plt.subplots(1, 2, figsize=(7.6, 3.2))
     r = np.linspace(0.02, 1.0, 100)
     ax.plot(r, np.degrees(np.arccos(2 * r - 1)), "k--", lw=0.9, label="Eq. 24")
@@ -992,8 +993,7 @@ def fig_wetting(df, calibration):
     for row in calibration:
         if row["status"] != "ok" or row["angle_capfit"] is None:
             continue
-        key = (row["dim"], row["h_ratio"], row["pressure_gradient"], row["wall_pressure"],
-               row.get("density_relaxation") or 0.0)
+        key = tuple(row[k] for k in KEYS)  # dim, h/Δx, gradient, wall, α
         groups.setdefault(key, []).append((row["ratio"], row["angle_capfit"]))
     for k, (key, pts) in enumerate(sorted(groups.items())):
         pts = sorted(pts)
@@ -1012,14 +1012,15 @@ def fig_wetting(df, calibration):
     axb.plot(th, th, "k--", lw=0.8)
     d = _fill(df.copy(), {"wall.wetting_model": "eq24", "numerics.wall_pressure": "mirror",
                           "numerics.density_relaxation": 0.0})
-    alphas = sorted(set(_floats(d["numerics.density_relaxation"])) - {0.0})
+    alpha_col = _floats(d["numerics.density_relaxation"])
+    alphas = sorted(set(alpha_col) - {0.0})
     k = 0
     variants = [("mirror", 0.0, "o"), ("deficit", 0.0, "s")] + [("deficit", a, "D")
                                                                for a in alphas]
     for model in ("eq24", "calibrated"):
         for wall, alpha, marker in variants:
             s = d[(d["wall.wetting_model"] == model) & (d["numerics.wall_pressure"] == wall)
-                  & np.isclose(_floats(d["numerics.density_relaxation"]), alpha)]
+                  & np.isclose(alpha_col, alpha)]
             s = s.sort_values("wall.contact_angle_deg")
             paper = (_floats(s["contact_angle.angle_paper_late_mean"])
                      if "contact_angle.angle_paper_late_mean" in s else np.full(len(s), np.nan))

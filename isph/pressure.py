@@ -78,16 +78,17 @@ The clamp also lifted strongly dewetting drops off (s_ls/s_ll ≤ 0.28 at Bo 0.5
 eigenvalue goes on falling with the drop (−0.59 / −0.87 at R₀/Δx 40 / 60 relaxed without
 the clamp) and passes −1 near R₀/Δx 80 (−1.03), where a 110° drop rings by itself.  So
 without density relaxation the deficit wall serves 2D drops up to R₀/Δx ≈ 60 at h/Δx
-3.75; check a larger scene with ``isph measure projection`` (most negative eigenvalue > −1).  Its cause is the packing:
-the deficit wall packs the liquid above it densely (kernel fill 1.06–1.14 over the
-lowest 8 Δx of the 110° drop at R₀/Δx 40 and 60, 1.09–1.17 at 80; mirror wall 0.92–1.02),
-which the divergence-free projection never undoes.  With the one-sided density
+3.75; check a larger scene with ``isph measure projection`` (most negative eigenvalue
+> −1).  Its cause is the packing: the deficit wall packs the liquid above it densely
+(kernel fill 1.06–1.14 over the lowest 8 Δx of the 110° drop at R₀/Δx 40 and 60,
+1.09–1.17 at 80; mirror wall 0.92–1.02), which the divergence-free projection never
+undoes.  With the one-sided density
 relaxation below (α = 0.05) the fill there is 1.03–1.05, the most negative eigenvalue
 −0.058 / −0.056 / −0.055 at R₀/Δx 40 / 60 / 80 (80: t = 2, no ringing), and the same
 s_ls/s_ll (0.541) reads 107.21° / 107.86° / 108.09° / 107.97° at R₀/Δx 20 / 40 / 60 / 80
-(t = 15 / 15 / 15 / 2) — 3–4° more wetting
-than without α, so the wetting table has rows at α = 0.05 of their own
-(:mod:`isph.wetting`; a calibrated run uses the rows of its α).
+(t = 15 / 15 / 15 / 2) — 3–4° more wetting than without α, so the wetting table has
+rows at α = 0.05 of their own (:mod:`isph.wetting`; a calibrated run uses the rows of
+its α).
 
 Projection: a full step, u^{n+1} = u** − Δt ∇p/ρ, so the PPE reads L(p) = ∇·u** / Δt,
 ∇·u_a = −(1/ρ_a) Σ m_b u_ab·∇_aW_ab (the argument ``dt_half`` of :meth:`PPE.assemble`

@@ -19,8 +19,8 @@ adhesion Σ φ_ls per area is 1.80 σ at 30° and 0.64 σ at 90° against Eq. 24
 ``isph/data/wetting_calibration.csv`` holds, per (dim, h/Δx, pressure gradient, wall
 pressure, density relaxation) and strength ratio s_ls/s_ll, the macroscopic angle of a
 relaxed sessile drop (semicircle of R₀/Δx = 20 in 2D relaxed to t = 15 without gravity
-on a wall 8 R₀ wide, circle fit :func:`isph.measure.contact_angle.contact_angle_capfit` averaged over
-t ≥ 11.25).  The ratio for a requested θ is interpolated linearly in cos θ between
+on a wall 8 R₀ wide, circle fit :func:`isph.measure.contact_angle.contact_angle_capfit`
+averaged over t ≥ 11.25).  The ratio for a requested θ is interpolated linearly in cos θ between
 tabulated rows (which must be monotone); a θ outside the tabulated range is an error.
 This is a calibration on the sessile drop itself: the sessile angle at the calibration
 resolution is met by construction and is *not* a validation.  The independent checks are
@@ -107,8 +107,8 @@ read 110.0 / 120.2 / 140.7 / 152.4° at R₀/Δx 40 and 110.6 / 120.4 / 140.6 / 
 cap recedes only to 22.9°: hysteresis, as on the mirror wall but weaker).  Without α,
 from the α = 0 rows: 112.2 / 122.6 / 142.0 / 151.8° and 112.5 / 123.7 / 142.5 /
 152.1°.  On the mirror wall α = 0.05 moves the angle by 0.6° or less (h/Δx 3.5, the
-capillary rise's and the slot plug's setting; 0.5 / 0.7 / 0.9 / 1.0 / 1.08: 124.1 / 95.9 / 63.3 / 41.2 / 22.7° against 124.5 / 96.1 / 63.5 /
-40.8 / 22.1° at α = 0; 30° takes s_ls/s_ll 1.0523 against 1.0510).
+capillary rise's and the slot plug's setting; 0.5 / 0.7 / 0.9 / 1.0 / 1.08: 124.1 /
+95.9 / 63.3 / 41.2 / 22.7° against 124.5 / 96.1 / 63.5 / 40.8 / 22.1° at α = 0; 30° takes s_ls/s_ll 1.0523 against 1.0510).
 
 Rows are written by
 

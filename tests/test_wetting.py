@@ -17,10 +17,13 @@ from isph.setup import derive, strength_ratio
 KEY = dict(dim=2, h_ratio=3.75, pressure_gradient="renormalised", wall_pressure="mirror")
 
 
-def _table(tmp_path, pairs, status="ok"):
+def _table(tmp_path, pairs, status="ok", **column):
+    """A hand-made table of KEY's combination: rows (ratio, angle) of ``pairs``; each
+    keyword a column with one value per row (e.g. ``bond=[0.5, 0.0]``)."""
     rows = [dict(KEY, ratio=r, angle_capfit=a, angle_capfit_sd=0.5, angle_paper=None,
-                 standoff=1.2, radius_dx=20, t_end=15.0, status=status, wall_s=1.0)
-            for r, a in pairs]
+                 standoff=1.2, radius_dx=20, t_end=15.0, status=status, wall_s=1.0,
+                 **{k: v[i] for k, v in column.items()})
+            for i, (r, a) in enumerate(pairs)]
     p = tmp_path / "wet.csv"
     wetting.write_rows(rows, p)
     return p
@@ -173,12 +176,8 @@ def test_calibration_run_with_gravity_into_the_wall():
 
 
 def test_angle_calibrated_under_gravity_needs_gravity(tmp_path):
-    rows = [dict(KEY, ratio=r, angle_capfit=a, angle_capfit_sd=0.5, angle_paper=None,
-                 standoff=1.2, radius_dx=20, t_end=15.0, status="ok", wall_s=1.0, bond=b)
-            for r, a, b in [(0.3, 147.0, 0.5), (0.4, 130.0, 0.5), (0.5, 115.0, 0.0),
-                            (0.7, 90.0, 0.0)]]
-    p = tmp_path / "wet.csv"
-    wetting.write_rows(rows, p)
+    p = _table(tmp_path, [(0.3, 147.0), (0.4, 130.0), (0.5, 115.0), (0.7, 90.0)],
+               bond=[0.5, 0.5, 0.0, 0.0])
     # between gravity rows, or a gravity row and a plain one: refused without gravity
     for theta in (140.0, 120.0):
         with pytest.raises(wetting.WettingCalibrationMissing, match="'gravity'"):
@@ -208,13 +207,8 @@ def test_density_relaxation_selects_its_own_rows(tmp_path):
     """α (``numerics.density_relaxation``) is part of a calibration's identity: rows at
     α = 0.05 are used for a run at 0.05 only, and an α without rows is refused naming the
     key (on the deficit wall α = 0.05 moves the angle by 3–4°, session 24)."""
-    rows = [dict(KEY, ratio=r, angle_capfit=a, angle_capfit_sd=0.5, angle_paper=None,
-                 standoff=1.2, radius_dx=20, t_end=15.0, status="ok", wall_s=1.0,
-                 density_relaxation=al)
-            for r, a, al in [(0.5, 120.0, 0.0), (1.0, 60.0, 0.0),
-                             (0.5, 110.0, 0.05), (1.0, 50.0, 0.05)]]
-    p = tmp_path / "wet.csv"
-    wetting.write_rows(rows, p)
+    p = _table(tmp_path, [(0.5, 120.0), (1.0, 60.0), (0.5, 110.0), (1.0, 50.0)],
+               density_relaxation=[0.0, 0.0, 0.05, 0.05])
     assert len(wetting.read_table(p)) == 4  # same ratio, other α: both rows kept
     assert wetting.ratio_for_angle(90.0, **KEY, path=p) == pytest.approx(0.75)
     a = wetting.ratio_for_angle(110.0, **KEY, path=p, density_relaxation=0.05)

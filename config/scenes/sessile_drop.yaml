@@ -19,8 +19,9 @@
 #   --set wall.contact_angle_deg=150 --set 'gravity=[0, -0.5]' (151.8 deg at R0/dx 40;
 #   isph/wetting.py).  With --set numerics.density_relaxation=0.05 as well (its own
 #   rows: 24-166 deg) the deficit wall holds its angles to finer drops (120 deg: 120.2 /
-#   120.4 at R0/dx 40 / 60; without it 122.6 / 123.7; README).  Under gravity `isph measure contact_angle` adds the Young-Laplace
-#   profile fit (angle_gravity_fit; angle_macro = it, or the cap fit without gravity).
+#   120.4 at R0/dx 40 / 60; without it 122.6 / 123.7; README).  Under gravity
+#   `isph measure contact_angle` adds the Young-Laplace profile fit (angle_gravity_fit;
+#   angle_macro = it, or the cap fit without gravity).
 # geometry.shape: cap (default) or film (a flat periodic layer of thickness radius).
 #   Paper's set: 30, 60, 90, 150.  For theta > 90 add gravity to keep the drop down, e.g.
 #   --set wall.contact_angle_deg=150 --set 'gravity=[0, -0.1]'  (Bond rho g R0^2/sigma = 0.1)

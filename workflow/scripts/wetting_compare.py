@@ -28,7 +28,8 @@ with open(sm.log[0], "w") as log:
         a0, a1 = old.get("angle_capfit"), r.get("angle_capfit")
         diff = a1 - a0 if a0 is not None and a1 is not None else None
         lines.append(f"| {r['dim']} | {r['h_ratio']:g} | {r['pressure_gradient']} | "
-                     f"{r['wall_pressure']} | {r['density_relaxation']:g} | {r['ratio']:g} | {r['radius_dx']} | {r['bond']:g} | "
+                     f"{r['wall_pressure']} | {r['density_relaxation']:g} | {r['ratio']:g} | "
+                     f"{r['radius_dx']} | {r['bond']:g} | "
                      f"{r['status']} | {fmt(a0)} | {fmt(a1)} | "
                      f"{'—' if diff is None else f'{diff:+.1f}'} |")
     Path(sm.output.md).write_text("\n".join(lines) + "\n")
