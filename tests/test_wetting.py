@@ -230,7 +230,8 @@ def test_calibrated_run_uses_the_rows_of_its_density_relaxation():
     r0 = strength_ratio(config.resolve(raw))
     raw["numerics"]["density_relaxation"] = 0.05
     r5 = strength_ratio(config.resolve(raw))
-    assert 0.4 < r5 < r0 - 0.01 < 0.6
+    assert 0.4 < r0 < 0.5  # the α = 0 bound of the test this one replaced
+    assert 0.4 < r5 < r0 - 0.01
     raw["numerics"]["density_relaxation"] = 0.1
     with pytest.raises(ConfigError, match="numerics.density_relaxation"):
         derive(config.resolve(raw))
