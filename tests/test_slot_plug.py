@@ -15,6 +15,7 @@ from isph.scenes.slot_plug import end_depth
 from test_capillary_metrics import write_run
 
 SCENE = "config/scenes/slot_plug.yaml"
+SCRIPT = "benchmarks/slot_plug.py"   # for the ``script`` fixture (tests/conftest.py)
 
 
 def _cfg(**over):
@@ -170,3 +171,32 @@ def test_measure_plug_leaves_out_a_short_step_frame_under_density_relaxation(tmp
     else:
         assert r["frames_short_step"] == 0 and r["frames_used"] == 3
         assert r["suction"] == pytest.approx(-15.0)
+
+
+def test_plug_table_keys_its_rows_by_the_wall_pressure(tmp_path, script):
+    """benchmarks/slot_plug.py's CSV: rows written before the wall_pressure column read
+    as the mirror wall; a deficit-wall row of the same (Δx, w/Δx, h/Δx, adhesion) is a row
+    of its own, and a row of the same key replaces the old one."""
+    import csv
+    path = tmp_path / "plug.csv"
+    old = ("dx", "w_dx", "h_ratio", "adhesion", "rise_ratio")
+    with open(path, "w", newline="") as fh:
+        wr = csv.writer(fh)
+        wr.writerow(old)
+        wr.writerow(("6.25e-05", "16", "3.75", "lattice", "0.95"))
+
+    def row(wp, ratio):
+        r = dict.fromkeys(script.FIELDS)
+        r.update(dx=6.25e-5, w_dx=16, h_ratio=3.75, adhesion="lattice", wall_pressure=wp,
+                 rise_ratio=ratio)
+        return r
+
+    script.merge(path, [row("deficit", 0.98)])
+    rows = script._read(path)
+    assert sorted((r["wall_pressure"], float(r["rise_ratio"])) for r in rows) == [
+        ("deficit", 0.98), ("mirror", 0.95)]
+    script.merge(path, [row("deficit", 0.97)])
+    assert sorted(float(r["rise_ratio"]) for r in script._read(path)) == [0.95, 0.97]
+    with pytest.raises(ConfigError, match="numerics.wall_pressure"):
+        script.main(["--wall-pressure", "deficet", "--widths", "8",
+                     "-o", str(tmp_path / "x.csv")])
