@@ -3,20 +3,12 @@
 import numpy as np
 import pytest
 
-from isph import config
 from isph.measure import METRICS
-from isph.run import run, simulation_from_run
+from isph.run import simulation_from_run
 from isph.stability import projection_extremes, projection_spectrum
+from test_capillary_physics import _run  # (a config run that must end "ok"; its file path)
 
 RATIO_110 = 0.5412  # s_ls/s_ll of a 110° drop on the deficit wall (the table, R₀/Δx 20)
-
-
-def _run(tmp_path, name, raw, **over):
-    cfg = config.resolve(raw, over)
-    path = str(tmp_path / f"{name}.h5")
-    status, msg, _ = run(cfg, out=path, progress=False)
-    assert status == "ok", msg
-    return path
 
 
 def _sessile(tmp_path, wall_pressure):
