@@ -36,6 +36,10 @@
 #   (benchmarks/film_flow.py), and the dx 0.0625 mm column above reads -18.5 / -16.1 % from
 #   3.8 / 5.4 mm (session 13).  At this file's dx the band at 3.75 is still open
 #   (-11.2 / +2.5 % at 0.13 s from 4.2 / 5.4 mm, closing slowly; README).
+# numerics.wall_pressure: deficit (h/dx 3.75, alpha 0.05, calibrated; session 26): the
+#   slot plug holds 3-7 points more suction at 8-16 dx than the mirror wall, but the
+#   w 1.0 mm column at this file's dx still stops where it arrives: -8.5 / +2.3 % at
+#   0.15 s started at -15 / +10 % (at dx 0.0625 mm -7.8 / -5.4 % at 0.3 s; README).
 # wall.adhesion: smooth (experimental; isph/forces.py) takes the grip away: the film flows
 #   and the column no longer depends on its start, but stands lower (dx 0.0625 mm, w 0.5
 #   mm: -28 % at h/dx 3.5, -32 % at 3.75; session 14, README).  isph measure rise also
