@@ -108,7 +108,11 @@ cap recedes only to 22.9°: hysteresis, as on the mirror wall but weaker).  With
 from the α = 0 rows: 112.2 / 122.6 / 142.0 / 151.8° and 112.5 / 123.7 / 142.5 /
 152.1°.  On the mirror wall α = 0.05 moves the angle by 0.6° or less (h/Δx 3.5, the
 capillary rise's and the slot plug's setting; 0.5 / 0.7 / 0.9 / 1.0 / 1.08: 124.1 /
-95.9 / 63.3 / 41.2 / 22.7° against 124.5 / 96.1 / 63.5 / 40.8 / 22.1° at α = 0; 30° takes s_ls/s_ll 1.0523 against 1.0510).
+95.9 / 63.3 / 41.2 / 22.7° against 124.5 / 96.1 / 63.5 / 40.8 / 22.1° at α = 0; 30° takes
+s_ls/s_ll 1.0523 against 1.0510), and by 0.5° or less at h/Δx 3.75 (session 26; the
+pipeline's h/Δx 3.75 rise cases and the slot plug's mirror rows there run with α 0.05):
+0.5 / 0.7 / 0.9 / 1.0 / 1.04 / 1.08: 124.3 / 96.1 / 63.5 / 40.6 / 31.2 / 20.5° against
+124.5 / 96.1 / 63.4 / 40.6 / 31.3 / 20.0°; 30° takes 1.0451 against 1.0454.
 
 Rows are written by
 
@@ -138,6 +142,10 @@ Rows are written by
         --ratios 0.5,0.6,0.7,0.8,0.9 --write
     python -m isph.wetting --dim 2 --h-ratio 3.5 --density-relaxation 0.05 \
         --ratios 0.95,1.0,1.04,1.08 --radius-dx 40 --write
+    python -m isph.wetting --dim 2 --h-ratio 3.75 --density-relaxation 0.05 \
+        --ratios 0.4,0.5,0.6,0.7,0.8,0.9,0.95 --jobs 2 --write
+    python -m isph.wetting --dim 2 --h-ratio 3.75 --density-relaxation 0.05 \
+        --ratios 1.0,1.04,1.08 --radius-dx 40 --jobs 2 --write
 
 (one sessile run per ratio; 2D ≈ 25 s each on one core at R₀/Δx = 20, ≈ 5 min at 40;
 ``--keep DIR`` keeps the run files);
