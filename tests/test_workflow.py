@@ -132,6 +132,32 @@ def test_dry_run_of_default_target(workdir):
         assert abs(t_end / every - round(t_end / every)) < 1e-9, c
 
 
+@pytest.mark.parametrize("suite", ["quick", "paper"])
+def test_every_planned_run_config_builds_its_parameters(workdir, suite):
+    """Each `isph run` the suite plans (dry run, printed commands) loads and derives its
+    parameters (isph.setup.derive: strengths, calibrated wetting ratio, time-step limits)
+    without error — a calibrated case whose wetting table has no rows for its numerics
+    fails here, not hours into the paper suite (session 25 made α a table key and left
+    two h/Δx 3.75 rise cases without rows)."""
+    import shlex
+
+    from isph import config
+    from isph.setup import derive
+    rc, out = smk(["-n", "-p", suite], workdir, timeout=240)
+    assert rc == 0, out[-3000:]
+    runs = [c for c in out.splitlines() if "isph.cli run " in c]
+    assert len(runs) > (50 if suite == "quick" else 150), len(runs)
+    bad = []
+    for c in runs:
+        toks = shlex.split(c.split("isph.cli run ", 1)[1].split(" -o ")[0])
+        sets = [toks[i + 1] for i, t in enumerate(toks) if t == "--set"]
+        try:
+            derive(config.load(toks[0], config.parse_set(sets)))
+        except Exception as e:  # noqa: BLE001  (every failure is reported with its run)
+            bad.append(f"{toks[0]} {sets}: {e}")
+    assert not bad, "\n".join(bad)
+
+
 def test_tiny_end_to_end(workdir):
     target = "results/tables/quick/elliptical.csv"
     rc, out = smk(["quick", "--cores", "2", "--configfile", str(TINY)], workdir)
