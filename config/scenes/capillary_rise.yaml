@@ -37,7 +37,7 @@
 #   3.8 / 5.4 mm (session 13).  At this file's dx the band at 3.75 is still open
 #   (-11.2 / +2.5 % at 0.13 s from 4.2 / 5.4 mm, closing slowly; README).
 # numerics.wall_pressure: deficit (h/dx 3.75, alpha 0.05, calibrated; session 26): the
-#   slot plug holds 3-7 points more suction at 8-16 dx than the mirror wall, but the
+#   slot plug holds 1.7-7.9 points more suction at 8-32 dx than the mirror wall, but the
 #   w 1.0 mm column at this file's dx still stops where it arrives: -8.5 / +2.3 % at
 #   0.15 s started at -15 / +10 % (at dx 0.0625 mm -7.8 / -5.4 % at 0.3 s; README).
 # wall.adhesion: smooth (experimental; isph/forces.py) takes the grip away: the film flows
