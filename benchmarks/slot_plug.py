@@ -4,14 +4,16 @@ over slot widths in Δx — the suction a column in that slot would hang from.
 Runs ``config/scenes/slot_plug.yaml`` (the rise's liquid and calibrated 30° wall,
 renormalised pressure force, α 0.05, shifting 0.5; Δx 0.0625 mm unless ``--dx``) for each
 slot width w/Δx, h/Δx, wall adhesion and wall pressure (``numerics.wall_pressure``: mirror,
-the scene's, or deficit; rows written before that column read as mirror), and reads ``isph measure plug``: the suction on
-the slot's centreline between the ends, its ratio to Jurin's −2σ cos θ/w
-(``jurin_ratio``), the mean over the width, and the ends' apparent angle θ_m.  For each
+the scene's default, or deficit; rows written before that column read as mirror), and
+reads ``isph measure plug``: the suction on the slot's centreline between the ends, its
+ratio to Jurin's −2σ cos θ/w (``jurin_ratio``), the mean over the width, and the ends'
+apparent angle θ_m.  For each
 (Δx, h/Δx) it also runs a flat slab of the same liquid (``static_drop``, shape slab, 32 Δx
 thick; 0.03 s) whose bulk pressure p_flat is the reference a rise's reservoir sets, and
 reports ``rise_ratio`` = (suction − p_flat)/(−2σ cos θ/w): the h_b/h_J that a rise in this
 slot reaches (isph/measure/capillary.py, measure_plug).  Rows are merged into the CSV by
-(dx, w/Δx, h/Δx, adhesion, wall pressure).
+(dx, w/Δx, h/Δx, adhesion, wall pressure); the merge rereads and rewrites the whole CSV,
+so run one process per CSV at a time (two at once can drop each other's rows).
 
     python benchmarks/slot_plug.py [--widths 8,12,16,24,32] [--h-ratios 3.5] \
         [--adhesion lattice] [--wall-pressure mirror] [--dx 6.25e-5] [--t-end 0.06] \
@@ -41,12 +43,12 @@ FIELDS = KEYS + ("width_mm", "t_end", "status", "rise_ratio", "jurin_ratio", "p_
                  "theta_range_lo", "theta_range_hi", "sigma_implied_ratio", "in_wall",
                  "in_wall_depth_max", "capillary_number", "frames_used", "frames_short_step",
                  "n_fluid", "wall_s")
-# the flat slab has no wall: its p_flat is the same whatever the wall pressure
 
 
 def flat_pressure(dx, h_ratio, workdir, _cache={}):
     """Bulk p − p_o [Pa] of a flat slab of the plug's liquid and numerics (late mean):
-    what a rise's reservoir stands at under its flat surface."""
+    what a rise's reservoir stands at under its flat surface.  The slab has no wall, so
+    one p_flat serves every wall pressure and adhesion."""
     key = (dx, h_ratio)
     if key not in _cache:
         plug = config.load(SCENE, {"numerics.dx": dx, "numerics.h_ratio": h_ratio})
