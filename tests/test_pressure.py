@@ -282,3 +282,22 @@ def test_aux_matrix_anchors_a_pair_coupled_only_to_itself(monkeypatch):
     ppe.preconditioner = "jacobi"
     p_j = ppe.solve(np.zeros(n))
     assert np.abs(p - p_j).max() < 1e-7 * np.abs(p_j).max()
+
+
+@pytest.mark.parametrize("dim, dx", [(2, 0.05), (3, 0.1)])
+def test_float32_matrix_solves_to_its_rounding(dim, dx):
+    """PPE(matrix_dtype="float32") (benchmarks/ppe_float32.py; not an engine option)
+    stores the off-diagonal coefficients rounded to 2⁻²⁴ ≈ 6e-8 relative: the disc's
+    pressure differs from the float64 matrix's (so the storage is really float32) by no
+    more than 16× that rounding (measured: 7.4e-8 in 2D, 8.6e-8 in 3D), in the same
+    number of iterations."""
+    x, a = _disc(dim, 1.0, dx, 3.0)
+    x, b = _disc(dim, 1.0, dx, 3.0, matrix_dtype="float32")
+    assert a.hcoef.dtype == np.float64 and b.hcoef.dtype == np.float32
+    a.rhs[:] = -1.0
+    b.rhs[:] = -1.0
+    p64, p32 = a.solve(np.zeros(len(x))), b.solve(np.zeros(len(x)))
+    diff = np.abs(p32 - p64).max() / np.abs(p64).max()
+    assert 1e-10 < diff < 1e-6
+    assert abs(a.last_iterations - b.last_iterations) <= 1
+
