@@ -48,6 +48,21 @@ def workdir(tmp_path):
     return tmp_path
 
 
+@pytest.fixture(scope="module")
+def dry_run(tmp_path_factory):
+    """``dry_run(*targets)``: (rc, output) of ``snakemake -n -p *targets``, run once per
+    target list in this module (a dry run of a suite takes 10–15 s)."""
+    cache = {}
+
+    def get(*targets):
+        if targets not in cache:
+            wd = tmp_path_factory.mktemp("dry")
+            (wd / "config").symlink_to(REPO / "config", target_is_directory=True)
+            cache[targets] = smk(["-n", "-p", *targets], wd, timeout=240)
+        return cache[targets]
+    return get
+
+
 def test_lint_is_clean(tmp_path):
     rc, out = smk(["--lint"], REPO)
     assert rc == 0, out[-3000:]
@@ -107,8 +122,8 @@ def test_config_is_valid_and_has_both_suites():
     assert max(cfg["stability"]["quick"]["grid"]["numerics.dt_safety"]) > 1
 
 
-def test_dry_run_of_default_target(workdir):
-    rc, out = smk(["-n", "-p"], workdir, timeout=180)
+def test_dry_run_of_default_target(dry_run):
+    rc, out = dry_run()
     assert rc == 0, out[-3000:]
     for rule in ("run", "measure", "table", "fig_oscillation", "fig_contact", "table1_rise",
                  "fig_stability", "fig_free_surface", "speed_accuracy", "fig_engine",
@@ -133,8 +148,9 @@ def test_dry_run_of_default_target(workdir):
 
 
 @pytest.mark.parametrize("suite", ["quick", "paper"])
-def test_every_planned_run_config_builds_its_parameters(workdir, suite):
-    """Each `isph run` the suite plans (dry run, printed commands) loads and derives its
+def test_every_planned_run_config_builds_its_parameters(dry_run, suite):
+    """Each `isph run` the suite plans (dry run, printed commands; the quick suite is the
+    default target's, whose dry run the test above reads too) loads and derives its
     parameters (isph.setup.derive: strengths, calibrated wetting ratio, time-step limits)
     without error — a calibrated case whose wetting table has no rows for its numerics
     fails here, not hours into the paper suite (session 25 made α a table key and left
@@ -143,7 +159,7 @@ def test_every_planned_run_config_builds_its_parameters(workdir, suite):
 
     from isph import config
     from isph.setup import derive
-    rc, out = smk(["-n", "-p", suite], workdir, timeout=240)
+    rc, out = dry_run() if suite == "quick" else dry_run(suite)
     assert rc == 0, out[-3000:]
     runs = [c for c in out.splitlines() if "isph.cli run " in c]
     assert len(runs) > (50 if suite == "quick" else 150), len(runs)
