@@ -38,7 +38,7 @@ rule fig_wetting:
 # relaxed sessile drop each, at the row's own R0/dx and t_end) and compare the angles.
 # Not part of the default target.
 #
-#   snakemake --cores 2 wetting_calibration    ~2.3 h on 2 cores: 78 rows, 4.5 h on one
+#   snakemake --cores 2 wetting_calibration    ~2.4 h on 2 cores: 90 rows, 4.8 h on one
 #                                              core by the table's wall_s column (2D
 #                                              rows 15-50 s at R0/dx 20, 4-7 min at 40;
 #                                              3D rows ~2 min at R0/dx 10, 32-44 min at 20)
