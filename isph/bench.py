@@ -183,6 +183,7 @@ def _step_record(sim):
     rec["ceiling"] = min(ceiling(sim) for _ in range(3))
     rec["it"] = sim.ppe.last_iterations
     rec["amg"] = 1.0 if sim.ppe.last_preconditioner == "amg" else 0.0
+    rec["deflated"] = 1.0 if sim.ppe.last_preconditioner == "deflation" else 0.0
     return rec
 
 
@@ -201,6 +202,7 @@ def _summary(recs):
     row["ceiling_min_s"] = float(cmin)
     row["ppe_iterations"] = float(np.mean([r["it"] for r in recs]))
     row["amg_fraction"] = float(np.mean([r["amg"] for r in recs]))  # steps solved with AMG
+    row["deflated_fraction"] = float(np.mean([r["deflated"] for r in recs]))
     return row
 
 
@@ -338,7 +340,7 @@ def compare_variants(label, sims, steps, column="variant", stat="min"):
                "neighbours": float(sim.indptr[sim.nf] / max(sim.nf, 1)), "steps": steps,
                "stat": stat}
         for ph in r[0]:  # PHASES, any other phase that took time, step, ceiling
-            if ph not in ("it", "amg", "output") and (ph in PHASES or max(x[ph] for x in r) > 0):
+            if ph not in ("it", "amg", "deflated", "output") and (ph in PHASES or max(x[ph] for x in r) > 0):
                 row[f"{ph}_s"] = float(agg(x[ph] for x in r))
         row["step_vs_first"] = row["step_s"] / first
         row["ppe_iterations"] = float(np.mean([x["it"] for x in r]))
@@ -482,9 +484,10 @@ def main(argv=None):
     p.add_argument("--max-n", type=int, default=None, help="skip sizes above this N")
     p.add_argument("--cases", default=None,
                    help=f"comma-separated subset of {', '.join(CASES)} (default: all)")
-    p.add_argument("--preconditioner", choices=("auto", "jacobi", "amg"), default="auto",
+    p.add_argument("--preconditioner", choices=("auto", "jacobi", "deflation", "amg"),
+                   default="auto",
                    help="numerics.preconditioner of the PPE (auto: the engine's default, "
-                        "jacobi until a solve needs many iterations, then amg; amg: "
+                        "jacobi until a solve needs many iterations, then deflation; amg: "
                         "auxiliary-matrix AMG)")
     p.add_argument("--child", nargs=3, metavar=("CASE", "N", "MODE"), help=argparse.SUPPRESS)
     a = p.parse_args(argv)

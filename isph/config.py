@@ -133,16 +133,18 @@ CORE: dict[str, Param] = {
                               "(cache locality; frames are written in id order, results "
                               "change only by round-off; isph/ordering.py)"),
     "numerics.preconditioner": Param("auto", "choice", "-", "PPE preconditioner: auto "
-                                     "(default: jacobi until a solve needs more than 60 (2D) / "
-                                     "50 (3D) iterations or fails, then amg for the rest of the "
-                                     "run; jacobi where pyamg is absent); jacobi; amg = with "
-                                     "solver cg, an AMG V-cycle (pyamg hierarchy, compiled "
-                                     "cycle, kept over 5 solves) of the matrix's "
-                                     "nearest-neighbour part (fewer iterations, pays above ~1e4 "
-                                     "fluid particles in 2D; see isph/pressure.py), with scipy "
-                                     "solvers AMG of the full matrix; none (scipy solvers); "
-                                     "auto = jacobi with the scipy solvers",
-                                     choices=("auto", "jacobi", "amg", "none")),
+                                     "(default: jacobi until a solve needs more than 25 (2D) / "
+                                     "20 (3D) iterations, then deflation for the rest of the "
+                                     "run; a jacobi solve that runs out of iterations moves "
+                                     "the run to amg where pyamg is present); jacobi; "
+                                     "deflation = with solver cg, Jacobi-PCG deflated by "
+                                     "aggregates of side 2h (iterations independent of N; "
+                                     "isph/deflation.py); amg = with solver cg, an AMG "
+                                     "V-cycle (pyamg hierarchy, compiled cycle, kept over 5 "
+                                     "solves) of the matrix's nearest-neighbour part, with "
+                                     "scipy solvers AMG of the full matrix; none (scipy "
+                                     "solvers); auto = jacobi with the scipy solvers",
+                                     choices=("auto", "jacobi", "amg", "deflation", "none")),
     "numerics.max_steps": Param(10_000_000, "int", "-", "hard cap on the number of steps", lo=1),
     # materials
     "fluid.rho": Param(1000.0, "float", "kg/m^3", "liquid density ρ", lo=0, lo_open=True),
@@ -336,6 +338,11 @@ def ppe_option_error(solver, preconditioner, free_surface):
     if solver == "cg" and preconditioner == "none":
         return ("'none' is only available with the scipy solvers (numerics.solver: "
                 "scipy-cg, scipy-bicgstab, scipy-minres)")
+    if preconditioner == "deflation" and solver != "cg":
+        return "'deflation' is only available with numerics.solver: cg"
+    if solver == "cg" and preconditioner == "deflation" and free_surface == "none":
+        return ("'deflation' needs a free surface (numerics.free_surface: nair_tomar or "
+                "heuristic): the pure-Neumann system is singular")
     if solver == "cg" and preconditioner == "amg" and free_surface == "none":
         return ("'amg' with solver cg needs a free surface (numerics.free_surface: "
                 "nair_tomar or heuristic): the pure-Neumann system is singular")

@@ -167,7 +167,8 @@ class Simulation:
         self.bodies = setup.bodies
         self.timings = Timings()
         self.log = {k: [] for k in ("step", "t", "dt", "ppe_iterations", "ppe_residual",
-                                    "ppe_amg", "max_speed", "neighbours_mean")}
+                                    "ppe_amg", "ppe_deflated", "max_speed",
+                                    "neighbours_mean")}
         if self.shifting > 0:
             self.log["shift_max"] = []  # largest shift of the step [m]
         self.dt0 = None
@@ -367,7 +368,9 @@ class Simulation:
                      a=st.a[rows], a_star=st.a_star[rows],
                      bodies=bodies, extra={"a_star_max": st.a_star_max,
                                            "dt0": self.dt0 if self.dt0 is not None else 0.0,
-                                           "ppe_amg": 1.0 if self.ppe.use_amg else 0.0})
+                                           "ppe_amg": 1.0 if self.ppe.use_amg else 0.0,
+                                           "ppe_deflation": (1.0 if self.ppe.use_deflation
+                                                             else 0.0)})
 
     def _flush_log(self):
         if self.writer is not None and self.log["step"]:
@@ -421,6 +424,8 @@ class Simulation:
                 self.log["ppe_iterations"].append(self.ppe.last_iterations)
                 self.log["ppe_residual"].append(self.ppe.last_residual)
                 self.log["ppe_amg"].append(1.0 if self.ppe.last_preconditioner == "amg" else 0.0)
+                self.log["ppe_deflated"].append(
+                    1.0 if self.ppe.last_preconditioner == "deflation" else 0.0)
                 self.log["max_speed"].append(float(np.max(np.linalg.norm(st.v[: self.nf],
                                                                          axis=1), initial=0)))
                 self.log["neighbours_mean"].append(self.indptr[self.nf] / max(self.nf, 1))

@@ -127,8 +127,18 @@ its iteration count can grow (rebuilt sooner when it grows by ``AMG_REBUILD_GROW
 a solve it cannot finish is continued with a fresh one; dropped after every output
 frame so that resumed runs stay bitwise).  Both together: 1.5–1.8× faster solves
 (benchmarks/amg_vcycle.py).  Below ~2·10⁴ fluid particles Jacobi's cheaper
-iterations win (results/bench/README.md), hence the default ``auto``: Jacobi until a
-solve needs more than ``AUTO_SWITCH_ITERATIONS`` (or fails), then AMG.
+iterations win (results/bench/README.md).
+
+``numerics.preconditioner: deflation`` (:mod:`isph.deflation`): Jacobi-PCG deflated by
+a coarse space of cell aggregates (side 2h): x₀ corrected by the coarse solve and every
+search direction kept A-orthogonal to the aggregates' indicator vectors, with E = Zᵀ A Z
+factored (banded Cholesky) every solve and the rows of A Z filled by the assembly.  The
+iteration count stops growing with N (2D drop 14 at N 4·10³ and at 10⁵, where Jacobi
+needs 35 / 165; 3D 8 → 13 from 10³ to 10⁵, Jacobi 9 → 33) at about Jacobi's cost per
+iteration, so it beats AMG wherever AMG beat Jacobi (2D N 10⁵: 4.3× Jacobi's step; AMG
+was 2.0×).  Hence the default ``auto``: Jacobi until a solve needs more than
+``AUTO_SWITCH_ITERATIONS``, deflated from the next assembly on; a Jacobi solve that
+runs out of iterations is redone with AMG, and AMG serves the rest of the run.
 Models: ``nair_tomar`` (above), ``none`` (D = 0; pure Neumann, the mean pressure is
 pinned to p_o), ``heuristic`` (particles with kernel sum below a threshold are set to
 p_o, the approach the paper argues against; kept for comparison).
@@ -140,11 +150,19 @@ import numpy as np
 from . import kernels
 from ._numba import dual, njit, prange
 from .amg import VCycle
+from .deflation import (CODE_BITS, CODE_MASK, DEFLATION_CELL, CoarseSpace, aggregates, capacity,
+                        compact_row, reach, slot)
+from .deflation import band_solve as _band_solve
 from .config import have_pyamg, ppe_option_error
 from .forces import _NO_DEFICIT, kernel_fill
 from .neighbors import min_image
 
 MODES = {"nair_tomar": 0, "none": 1, "heuristic": 2}
+# no A Z rows to fill (solves other than the deflated one)
+_NO_AZ = (np.zeros(0, dtype=np.int32), np.zeros(0, dtype=np.int64),
+          np.zeros(10, dtype=np.int64), np.zeros(1, dtype=np.int32),
+          np.zeros((0, 1), dtype=np.int32), np.zeros((0, 1)), np.zeros(0, dtype=np.int32),
+          np.zeros(0, dtype=np.int64))
 
 
 class PressureSolveError(RuntimeError):
@@ -219,16 +237,24 @@ _UPPER = dual(_upper_scan)
 
 def _assemble_impl(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, kap, mode,
                    gw, fdef, p_o, dt_half, ksum_full, threshold, clip, hptr, hidx, hcoef, diag,
-                   rhs, deficiency, flagged, buf, own, write_idx):
+                   rhs, deficiency, flagged, buf, own, write_idx, agg, codes, grid, table, azc,
+                   azv, azn, azbw):
     """Each pair once, from the row of its lower index (a fluid–wall pair from the fluid
     row); the symmetric sums (Σc over fluid neighbours, the divergence, the heuristic
     elimination) go to both rows through the chunk buffers buf (chunks, nf, 3); the wall
-    sums, which only the own row adds, to own (nf, 2)."""
+    sums, which only the own row adds, to own (nf, 2).  With ``azc`` of nf rows, also the
+    rows of A Z for the deflated solve (:mod:`isph.deflation`: agg, codes, grid, table
+    from :func:`isph.deflation.aggregates`): the pairs j < i evaluated again from row i,
+    so that each row writes only its own entries; azbw[i] = the row's largest
+    |agg(j) − agg(i)|."""
     d = x.shape[1]
     nchunk = buf.shape[0]
     L0, L1, L2 = lengths[0], lengths[1], lengths[2]
     cc = V * (2.0 / rho)
     use_def = fdef.shape[0] == nf and nf > 0
+    do_az = azc.shape[0] == nf and nf > 0
+    gR, gn0, gn1, gn2 = grid[0], grid[1], grid[2], grid[3]
+    gp0, gp1, gp2 = grid[4] != 0, grid[5] != 0, grid[6] != 0
     # heuristic flags first (kernel sum), so rows can eliminate flagged neighbours
     if mode == 2:
         w0 = kernels.w(0.0, h, d)
@@ -264,10 +290,34 @@ def _assemble_impl(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, 
             e1 = fdef[i, 1] if use_def else 0.0
             e2 = fdef[i, 2] if use_def else 0.0
             pos = hptr[i]
+            cur = -1  # A Z: the slot being summed into acc (neighbours come cell by cell)
+            acc = 0.0
+            ci0 = ci1 = ci2 = 0
+            if do_az:
+                ci0 = codes[i] & CODE_MASK
+                ci1 = (codes[i] >> CODE_BITS) & CODE_MASK
+                ci2 = codes[i] >> (2 * CODE_BITS)
+                for sl in range(azv.shape[1]):
+                    azv[i, sl] = 0.0
             for k in range(indptr[i], indptr[i + 1]):
                 j = indices[k]
                 if j < i:
-                    continue  # fluid pair evaluated from row j
+                    # fluid pair evaluated from row j; A Z needs it in this row too
+                    if do_az and not (fi or (mode == 2 and flagged[j])):
+                        dx0 = min_image(xi0 - x[j, 0], L0)
+                        dx1 = min_image(xi1 - x[j, 1], L1)
+                        dx2 = min_image(xi2 - x[j, 2], L2) if d == 3 else 0.0
+                        r2 = dx0 * dx0 + dx1 * dx1 + dx2 * dx2
+                        cl = cc * r2 * kernels.dw_over_r(math.sqrt(r2), h, d) / (r2 + eps2)
+                        sl = slot(ci0, ci1, ci2, codes[j], gR, gn0, gn1, gn2, gp0, gp1, gp2, d)
+                        if sl == cur:
+                            acc += cl
+                        else:
+                            if cur >= 0:
+                                azv[i, cur] += acc
+                            cur = sl
+                            acc = cl
+                    continue
                 dx0 = min_image(xi0 - x[j, 0], L0)
                 dx1 = min_image(xi1 - x[j, 1], L1)
                 dx2 = min_image(xi2 - x[j, 2], L2) if d == 3 else 0.0
@@ -293,6 +343,15 @@ def _assemble_impl(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, 
                             bb[j, 2] += c * p_o
                     else:
                         hcoef[pos] = c
+                    if do_az:
+                        sl = slot(ci0, ci1, ci2, codes[j], gR, gn0, gn1, gn2, gp0, gp1, gp2, d)
+                        if sl == cur:
+                            acc += hcoef[pos]
+                        else:
+                            if cur >= 0:
+                                azv[i, cur] += acc
+                            cur = sl
+                            acc = hcoef[pos]
                     if write_idx:
                         hidx[pos] = j
                     pos += 1
@@ -308,6 +367,12 @@ def _assemble_impl(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, 
             bb[i, 2] += elim
             own[i, 0] = sum_w
             own[i, 1] = wall_rhs
+            if do_az:
+                if cur >= 0:
+                    azv[i, cur] += acc
+                na, bwi = compact_row(codes, grid, table, i, agg[i], azc, azv, d)
+                azn[i] = na
+                azbw[i] = bwi
     for i in prange(nf):
         sum_f = 0.0
         div = 0.0
@@ -335,6 +400,8 @@ def _assemble_impl(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, 
             # A = -L :  -diagL p_i + sum coef p_j = -(div/dt_half) + wall_rhs - D p_o
             diag[i] = -diagL
             rhs[i] = -(div / dt_half) + wall_rhs - D * p_o - elim
+        if do_az:
+            azv[i, 0] += diag[i]
 
 
 _ASSEMBLE = dual(_assemble_impl)
@@ -472,6 +539,150 @@ def _pcg_impl(diag, hptr, iarr, ibase, hcoef, nf, b, xv, tol, maxiter, project_m
 
 _PCG = dual(_pcg_impl)
 
+
+def _dpcg_impl(diag, hptr, iarr, ibase, hcoef, nf, b, xv, tol, maxiter, qbuf, agg, azc, azv,
+               azn, lb, cbuf):
+    """Deflated Jacobi-PCG (Saad et al. 2000; :mod:`isph.deflation`): the start corrected
+    by the coarse solve, x ← x + Z E⁻¹ Zᵀ r, and every search direction p = z − Z E⁻¹
+    (A Z)ᵀ z.  The same matrix storage, chunks and fixed-order sums as :func:`_pcg_impl`;
+    the coarse sums go through the chunk buffers cbuf (chunks, nc), the banded coarse
+    solve runs serially.  Returns (iterations, relative residual); iterations < 0 flags
+    a breakdown."""
+    n = nf
+    nchunk = qbuf.shape[0]
+    nc = lb.shape[0]
+    dinv = np.empty(n)
+    r = np.empty(n)
+    q = np.empty(n)
+    p = np.zeros(n)  # β p with β = 0 on the first pass: must not be NaN garbage
+    cv = np.empty(nc)
+    part = np.zeros((nchunk, 2))
+    for ch in prange(nchunk):
+        s = 0.0
+        for i in range(ch * n // nchunk, (ch + 1) * n // nchunk):
+            dinv[i] = 1.0 / diag[i] if diag[i] != 0.0 else 1.0
+            s += b[i] * b[i]
+        part[ch, 0] = s
+    bb = 0.0
+    for ch in range(nchunk):
+        bb += part[ch, 0]
+    bnorm = math.sqrt(bb)
+    if bnorm == 0.0:
+        for i in range(n):
+            xv[i] = 0.0
+        return 0, 0.0
+    # r = b − A x, and Zᵀ r into the chunk buffers
+    for ch in prange(nchunk):
+        _symv_chunk(ch, nchunk, n, hptr, iarr, ibase, hcoef, xv, qbuf[ch])
+    for ch in prange(nchunk):
+        cb = cbuf[ch]
+        for J in range(nc):
+            cb[J] = 0.0
+        for i in range(ch * n // nchunk, (ch + 1) * n // nchunk):
+            ax = diag[i] * xv[i]
+            for c2 in range(nchunk):
+                ax += qbuf[c2, i]
+            ri = b[i] - ax
+            r[i] = ri
+            cb[agg[i]] += ri
+    # coarse correction of the start: y = E⁻¹ Zᵀ r, x += Z y, r −= (A Z) y
+    for J in range(nc):
+        s = 0.0
+        for ch in range(nchunk):
+            s += cbuf[ch, J]
+        cv[J] = s
+    _band_solve(lb, cv)
+    for ch in prange(nchunk):
+        s = 0.0
+        t = 0.0
+        cb = cbuf[ch]
+        for J in range(nc):
+            cb[J] = 0.0
+        for i in range(ch * n // nchunk, (ch + 1) * n // nchunk):
+            xv[i] += cv[agg[i]]
+            ri = r[i]
+            for k in range(azn[i]):
+                ri -= azv[i, k] * cv[azc[i, k]]
+            r[i] = ri
+            zi = dinv[i] * ri
+            s += ri * ri
+            t += ri * zi
+            for k in range(azn[i]):
+                cb[azc[i, k]] += azv[i, k] * zi  # (A Z)ᵀ z
+        part[ch, 0] = s
+        part[ch, 1] = t
+    rr = 0.0
+    rz = 0.0
+    for ch in range(nchunk):
+        rr += part[ch, 0]
+        rz += part[ch, 1]
+    res = math.sqrt(rr) / bnorm
+    if res < tol:
+        return 0, res
+    beta = 0.0
+    it = 0
+    while True:
+        # p = β p + z − Z μ,  μ = E⁻¹ (A Z)ᵀ z  (the sums of the last update pass)
+        for J in range(nc):
+            s = 0.0
+            for ch in range(nchunk):
+                s += cbuf[ch, J]
+            cv[J] = s
+        _band_solve(lb, cv)
+        for i in prange(n):
+            p[i] = dinv[i] * r[i] - cv[agg[i]] + beta * p[i]
+        if it >= maxiter:
+            break
+        it += 1
+        for ch in prange(nchunk):
+            _symv_chunk(ch, nchunk, n, hptr, iarr, ibase, hcoef, p, qbuf[ch])
+        for ch in prange(nchunk):
+            s = 0.0
+            for i in range(ch * n // nchunk, (ch + 1) * n // nchunk):
+                qi = diag[i] * p[i]
+                for c2 in range(nchunk):
+                    qi += qbuf[c2, i]
+                q[i] = qi
+                s += p[i] * qi
+            part[ch, 0] = s
+        pq = 0.0
+        for ch in range(nchunk):
+            pq += part[ch, 0]
+        if pq <= 0.0:
+            return -it, res  # breakdown: A not positive definite along p
+        alpha = rz / pq
+        for ch in prange(nchunk):
+            s = 0.0
+            t = 0.0
+            cb = cbuf[ch]
+            for J in range(nc):
+                cb[J] = 0.0
+            for i in range(ch * n // nchunk, (ch + 1) * n // nchunk):
+                xv[i] += alpha * p[i]
+                ri = r[i] - alpha * q[i]
+                r[i] = ri
+                zi = dinv[i] * ri
+                s += ri * ri
+                t += ri * zi
+                for k in range(azn[i]):
+                    cb[azc[i, k]] += azv[i, k] * zi
+            part[ch, 0] = s
+            part[ch, 1] = t
+        rr = 0.0
+        rz_new = 0.0
+        for ch in range(nchunk):
+            rr += part[ch, 0]
+            rz_new += part[ch, 1]
+        res = math.sqrt(rr) / bnorm
+        if res < tol:
+            return it, res
+        beta = rz_new / rz
+        rz = rz_new
+    return it, res
+
+
+_DPCG = dual(_dpcg_impl)
+
 AUX_RADIUS = 1.5  # pairs kept in the auxiliary AMG matrix: r < AUX_RADIUS Δx
 
 
@@ -529,19 +740,17 @@ def _aux_entries(hptr, iarr, ibase, hcoef, nf, thr):
                 kept[j] += a
     return rows, cols, vals, full, kept
 
-# numerics.preconditioner auto: switch Jacobi -> AMG after a Jacobi solve needing more
-# iterations than this; the thresholds sit ~20 % above the break-even, so that a switch
-# pays even where the estimate is off.  Session 3 (pyamg's cycle, fresh hierarchy every
-# solve): an AMG iteration cost 3.4 (2D) / 2.5 (3D) Jacobi iterations and AMG needs ~20
-# (2D) / ~17 (3D), break-even ~68 / ~42.  Session 10 (compiled cycle, kept hierarchy;
-# results/bench/README.md, `python -m isph.bench --child drop2d N plain --steps 8
-# --threads 2 --preconditioner jacobi|amg`): 2D drop N = 9,988 / 19,984 / 40,004: Jacobi
-# 52.5 / 73.1 / 102.6 iterations, 0.088 / 0.288 / 0.832 s a solve; AMG 19.6 / 19.6 / 19.8
-# iterations, 0.089 / 0.183 / 0.370 s — an AMG iteration is 2.7 / 2.4 / 2.3 Jacobi ones,
-# break-even 53 / 46 / 45 Jacobi iterations; hence 60 in 2D.  3D N = 49,976: Jacobi 26
-# iterations 1.12 s, AMG 17.8 iterations 1.33 s (an AMG iteration 1.7 Jacobi ones, break-
-# even ~31); one size only, so 3D keeps 50.
-AUTO_SWITCH_ITERATIONS = {2: 60, 3: 50}
+# numerics.preconditioner auto: switch Jacobi -> the deflated solve after a Jacobi solve
+# needing more iterations than this.  Session 27 (benchmarks/ppe_deflation.py, the same
+# drop stepped both ways in one process, 1 and 2 threads; results/bench/README.md):
+# 2D drop N 1,004: Jacobi 18.7 iterations → deflated 12.7, step 0.90–0.92×; N 2,004
+# 25 → 13.5, 1.03–1.06×; A/Δx 80 (N 4,004) 35 → 14, 1.14×; 3D N 992 9 → 8, 0.83–0.87×;
+# N 9,952 16 → 12, 0.95–0.97×; N 49,976 26 → 12.5, 1.18–1.25×.  The deflated step pays
+# its A Z rows in the assembly (about one bare pair loop) and the coarse solves, so it
+# wins once Jacobi needs ~23 (2D) / ~18 (3D) iterations.
+# (Until session 27 the switch went to AMG at 60 / 50; AMG is now the fallback for a
+# Jacobi solve that runs out of iterations, and ``amg`` forces it.)
+AUTO_SWITCH_ITERATIONS = {2: 25, 3: 20}
 
 
 # the AMG hierarchy serves this many solves before it is rebuilt (sooner when a solve
@@ -606,7 +815,8 @@ class PPE:
 
     def __init__(self, dim, dx, h, rho, eps, mode="nair_tomar", p_o=0.0, tol=1e-8,
                  maxiter=5000, solver="cg", preconditioner="jacobi", heuristic_threshold=0.9,
-                 clip=True, matrix_dtype="float64", density_relaxation=0.0):
+                 clip=True, matrix_dtype="float64", density_relaxation=0.0,
+                 deflation_cell=DEFLATION_CELL):
         if mode not in MODES:
             raise ValueError(f"unknown free-surface model {mode!r}")
         msg = ppe_option_error(solver, preconditioner, mode)
@@ -624,6 +834,15 @@ class PPE:
             raise ValueError(f"numerics.density_relaxation must be in [0, 1], got "
                              f"{density_relaxation!r}")
         self.fill_max = None
+        self.deflation_cell = float(deflation_cell)
+        if not (math.isfinite(self.deflation_cell) and self.deflation_cell > 0.0):
+            raise ValueError(f"deflation_cell must be a positive multiple of h, got "
+                             f"{deflation_cell!r}")
+        self.deflation_fallbacks = 0
+        self._azv = np.empty((0, 0))
+        self._az = _NO_AZ
+        self.deflation_why = ""
+        self.coarse = None
         # float32 storage of the off-diagonal coefficients is kept for the benchmark
         # (benchmarks/ppe_float32.py): it measured no faster (0.89-1.06x), so the engine
         # stores float64
@@ -636,8 +855,10 @@ class PPE:
         self.last_iterations = 0
         self.last_residual = 0.0
         # numerics.preconditioner auto: Jacobi until a solve needs more than
-        # AUTO_SWITCH_ITERATIONS[dim] iterations (or fails), AMG from then on
+        # AUTO_SWITCH_ITERATIONS[dim] iterations, deflated from then on; AMG from a
+        # Jacobi solve that fails on (the fallback where Jacobi runs out of iterations)
         self.use_amg = False
+        self.use_deflation = False
         self._amg_available = mode != "none" and have_pyamg()  # checked once
         self.last_preconditioner = "jacobi" if preconditioner == "auto" else preconditioner
         # the AMG hierarchy is kept over several solves (AMG_REUSE_SOLVES)
@@ -696,12 +917,14 @@ class PPE:
         self.flagged = np.zeros(nf, dtype=np.bool_)
         buf = np.empty((_chunks(nnz), nf, 3))
         own = np.empty((nf, 2))
+        az = self._coarse_buffers(x, nf, lengths)
         _ASSEMBLE(
             nnz // 2, x, vel, kind, nf, indptr, indices, lengths, self.h, self.V, self.rho,
             self.eps ** 2, self.kappa, MODES[self.mode], gw, fdef, self.p_o, dt_half,
             self.ksum_full, self.threshold, self.clip, hptr, self.hidx, self.hcoef,
-            self.diag, self.rhs, self.deficiency, self.flagged, buf, own, own_idx)
+            self.diag, self.rhs, self.deficiency, self.flagged, buf, own, own_idx, *az)
         self.hptr, self.ibase, self.nf = hptr, ibase, nf
+        self._az = az
         if self.density_relaxation > 0.0 and nf > 0:
             # over-density source (module doc): a fraction α of each row's excess kernel
             # fill is pushed out per step; under-full rows (free surface, contact lines)
@@ -736,7 +959,9 @@ class PPE:
         if project and nf:
             x -= x.mean()  # solve for the zero-mean deviation; the level is pinned to p_o
         b = self.rhs.copy()
-        if self.solver == "cg" and (self.preconditioner == "amg" or self.use_amg):
+        if self._deflates():
+            x, it, res = self._solve_deflated(b, x)
+        elif self.solver == "cg" and (self.preconditioner == "amg" or self.use_amg):
             x, it, res = self._solve_aux_amg(b, x)
             self.last_preconditioner = "amg"
         elif self.solver == "cg":
@@ -755,8 +980,9 @@ class PPE:
                 x, it2, res = self._solve_aux_amg(b, x0)
                 it += it2
                 self.last_preconditioner = "amg"
-            elif x0 is not None and it > AUTO_SWITCH_ITERATIONS[self.dim]:
-                self.use_amg = True  # from the next solve on (this one has converged)
+            elif (self.preconditioner == "auto" and not project
+                  and it > AUTO_SWITCH_ITERATIONS[self.dim]):
+                self.use_deflation = True  # from the next assembly on (this one converged)
             if project:
                 x = x - x.mean() + self.p_o
         else:
@@ -769,6 +995,63 @@ class PPE:
                 f"PPE did not converge: relative residual {res:.3e} > tol {self.tol:.1e} "
                 f"after {it} iterations ({self.solver})", res, it)
         return x
+
+    def _deflates(self):
+        """Whether the next solve is the deflated one (its assembly then fills A Z)."""
+        if self.solver != "cg" or self.mode == "none":
+            return False
+        return self.preconditioner == "deflation" or (
+            self.preconditioner == "auto" and self.use_deflation and not self.use_amg)
+
+    def _coarse_buffers(self, x, nf, lengths):
+        """(agg, azc, azv, azn, azbw) for the assembly: the aggregates of this
+        configuration and the A Z rows to fill when the solve will deflate, else empty
+        arrays (the assembly then skips A Z)."""
+        if not (nf > 0 and self._deflates()):
+            return _NO_AZ
+        agg, nc, codes, grid, table = aggregates(x, nf, lengths, self.deflation_cell * self.h,
+                                                 reach(self.deflation_cell))
+        cap = capacity(self.dim, self.deflation_cell)
+        if self._azv.shape != (nf, cap):
+            self._azc = self._azv = None
+            self._azc = np.empty((nf, cap), dtype=np.int32)
+            self._azv = np.empty((nf, cap))
+            self._azn = np.empty(nf, dtype=np.int32)
+            self._azbw = np.empty(nf, dtype=np.int64)
+        self._nc = nc
+        return agg, codes, grid, table, self._azc, self._azv, self._azn, self._azbw
+
+    def _solve_deflated(self, b, x):
+        """Deflated Jacobi-PCG (:mod:`isph.deflation`); Jacobi-PCG where the coarse space
+        cannot serve this matrix (counted in ``deflation_fallbacks``, reason in
+        ``deflation_why``)."""
+        nf = self.nf
+        nnz = 2 * int(self.hptr[nf])
+        agg, _, _, _, azc, azv, azn, azbw = self._az
+        if azc.shape[0] != nf:
+            raise RuntimeError("PPE: deflated solve without its assembly (call assemble first)")
+        cs = CoarseSpace(agg, self._nc, azc, azv, azn,
+                         -1 if nf and azbw.min() < 0 else (azbw.max() if nf else 0))
+        self.coarse = cs
+        if cs.ok:
+            qbuf = np.empty((_chunks(nnz), nf))
+            cbuf = np.empty((qbuf.shape[0], cs.nc))
+            it, res = _DPCG(nnz, self.diag, self.hptr, self.iarr, self.ibase, self.hcoef, nf,
+                            b, x, self.tol, self.maxiter, qbuf, cs.agg, cs.azc, cs.azv,
+                            cs.azn, cs.lb, cbuf, threshold=SERIAL_NNZ,
+                            units=lambda res: abs(res[0]) + 2)
+            self.last_preconditioner = "deflation"
+        else:
+            self.deflation_fallbacks += 1
+            self.deflation_why = cs.why
+            it, res = _pcg(self.diag, self.hptr, self.iarr, self.ibase, self.hcoef, nf, b, x,
+                           self.tol, self.maxiter, False)
+            self.last_preconditioner = "jacobi"
+        if it < 0:
+            raise PressureSolveError(
+                f"PPE: CG breakdown (matrix not positive definite) after {-it} iterations, "
+                f"relative residual {res:.3e}", res, -it)
+        return x, it, res
 
     def _auto_can_switch(self):
         """``auto`` may move this solver to AMG: CG with a free surface and pyamg present."""

@@ -33,6 +33,8 @@ def simulation_from_frame(cfg, der, setup, fr, writer=None):
     if dt0:
         sim.dt0 = dt0
     sim.ppe.use_amg = bool(fr.extra.get("ppe_amg", 0.0)) and sim.ppe._auto_can_switch()
+    sim.ppe.use_deflation = (bool(fr.extra.get("ppe_deflation", 0.0))
+                             and sim.ppe.preconditioner == "auto")
     return sim
 
 

@@ -98,10 +98,11 @@ def resume_from_second_frame(cfg, a, b):
 
 
 def test_resume_keeps_the_auto_preconditioner(tmp_path, monkeypatch):
-    """numerics.preconditioner auto: a run that has moved to AMG resumes on AMG (the
-    frame records it), so the resumed run stays bitwise identical.  The switch threshold
-    is lowered so that this small drop (~15 Jacobi iterations) switches after its first
-    solve; resuming on Jacobi would change the last bits of the next pressure."""
+    """numerics.preconditioner auto: a run that has moved to the deflated solve resumes
+    deflated (the frame records it), so the resumed run stays bitwise identical.  The
+    switch threshold is lowered so that this small drop (~15 Jacobi iterations) switches
+    after its first solve; resuming on Jacobi would change the last bits of the next
+    pressure."""
     from isph import config, pressure
     from isph.run import run
     monkeypatch.setitem(pressure.AUTO_SWITCH_ITERATIONS, 2, 3)
@@ -111,7 +112,7 @@ def test_resume_keeps_the_auto_preconditioner(tmp_path, monkeypatch):
     cfg = config.resolve(raw)
     a, b = tmp_path / "a.h5", tmp_path / "b.h5"
     assert run(cfg, out=str(a), progress=False)[0] == "ok"
-    assert read_meta(a)["log"]["ppe_amg"][-1] == 1.0
+    assert read_meta(a)["log"]["ppe_deflated"][-1] == 1.0
     fa, fb = resume_from_second_frame(cfg, a, b)
     assert fa.step == fb.step
     for k in ("x", "v", "p", "a"):

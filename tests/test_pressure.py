@@ -127,11 +127,22 @@ def test_aux_amg_solves_the_same_system_in_fewer_iterations(dim, dx):
     assert P.nnz / P.shape[0] < (10 if dim == 2 else 28)
 
 
-def test_auto_switches_to_amg_after_a_slow_jacobi_solve(monkeypatch):
+def _reassemble(ppe, x):
+    """Assemble the disc's PPE again (the deflated solve needs its assembly's A Z)."""
+    n = len(x)
+    box = Box([-2.0] * x.shape[1], [2.0] * x.shape[1], [False] * x.shape[1], x.shape[1])
+    ip, ind = build_neighbors(x, np.ones(n, bool), box, 2 * ppe.h)
+    rhs = ppe.rhs.copy()
+    ppe.assemble(x, np.zeros_like(x), np.zeros(n, np.int8), n, ip, ind, box.lengths,
+                 np.zeros_like(x), 1.0)
+    ppe.rhs[:] = rhs
+
+
+def test_auto_switches_to_deflation_after_a_slow_jacobi_solve(monkeypatch):
     """numerics.preconditioner auto: Jacobi while its solves need at most
-    AUTO_SWITCH_ITERATIONS[dim] iterations, AMG from the solve after one that needed more,
-    with the same solution.  The disc's Jacobi solve needs 80 iterations (measured); the
-    threshold is set at and just below that."""
+    AUTO_SWITCH_ITERATIONS[dim] iterations, the deflated solve from the assembly after
+    one that needed more, with the same solution.  The disc's Jacobi solve needs 80
+    iterations (measured); the threshold is set at and just below that."""
     from isph import pressure
     x, ppe = _disc(2, 1.0, 0.02, 3.0, preconditioner="auto")
     ppe.tol = 1e-10
@@ -139,16 +150,17 @@ def test_auto_switches_to_amg_after_a_slow_jacobi_solve(monkeypatch):
     monkeypatch.setitem(pressure.AUTO_SWITCH_ITERATIONS, 2, 10_000)  # first: Jacobi's count
     p_j = ppe.solve(np.zeros(len(x)))
     it_j = ppe.last_iterations
-    assert not ppe.use_amg
+    assert not ppe.use_deflation
     monkeypatch.setitem(pressure.AUTO_SWITCH_ITERATIONS, 2, it_j)
     assert np.array_equal(ppe.solve(np.zeros(len(x))), p_j)
-    assert ppe.last_preconditioner == "jacobi" and not ppe.use_amg  # not more: stays
+    assert ppe.last_preconditioner == "jacobi" and not ppe.use_deflation  # not more: stays
     monkeypatch.setitem(pressure.AUTO_SWITCH_ITERATIONS, 2, it_j - 1)
     assert np.array_equal(ppe.solve(np.zeros(len(x))), p_j)  # this solve: still Jacobi
-    assert ppe.use_amg
-    p_a = ppe.solve(np.zeros(len(x)))
-    assert ppe.last_preconditioner == "amg" and ppe.last_iterations < 0.4 * it_j
-    assert np.abs(p_a - p_j).max() < 1e-7 * np.abs(p_j).max()
+    assert ppe.use_deflation and not ppe.use_amg
+    _reassemble(ppe, x)
+    p_d = ppe.solve(np.zeros(len(x)))
+    assert ppe.last_preconditioner == "deflation" and ppe.last_iterations < 0.4 * it_j
+    assert np.abs(p_d - p_j).max() < 1e-7 * np.abs(p_j).max()
 
 
 def test_auto_falls_back_to_amg_when_jacobi_runs_out():

@@ -26,6 +26,9 @@ def measure_status(path):
     if "ppe_amg" in lg and len(lg["ppe_amg"]):
         # numerics.preconditioner auto/amg: the share of steps solved with AMG
         out["ppe_amg_fraction"] = float(np.mean(lg["ppe_amg"]))
+    if "ppe_deflated" in lg and len(lg["ppe_deflated"]):
+        # numerics.preconditioner auto/deflation: the share of steps solved deflated
+        out["ppe_deflated_fraction"] = float(np.mean(lg["ppe_deflated"]))
     return out
 
 
