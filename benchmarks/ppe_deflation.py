@@ -1,18 +1,19 @@
-"""Deflated PPE solve against Jacobi-PCG, step by step in one process (issue 7).
+"""Deflated PPE solve against Jacobi-PCG (and AMG), step by step in one process (issue 7).
 
-For each case and size two simulations of the same drop are built, one solving with
-``numerics.preconditioner: jacobi`` and one with ``deflation`` (isph/deflation.py), and
-stepped alternately (2 warm-up steps each, then ``--steps`` timed steps each, per
+For each case and size simulations of the same drop are built, one solving with
+``numerics.preconditioner: jacobi`` and one with ``deflation`` (isph/deflation.py)
+(``--variants`` adds ``amg``, the auxiliary-matrix AMG), and stepped alternately (2 warm-up steps each, then ``--steps`` timed steps each, per
 thread count); every timed step is followed by the bare pair loop on the same
 neighbour list (the ceiling, ``isph.bench.ceiling``).  Reported per case, size and
 thread count: the fastest of each phase for both, their mean CG iterations, the step
-ratio (jacobi / deflation), both steps in ceilings, the coarse space (aggregates,
+ratio (jacobi / deflation; amg / deflation with AMG), the steps in ceilings, the coarse space (aggregates,
 bandwidth of E, bytes a particle of A Z) and how far the two runs' states drifted
 apart (they solve to the same tolerance, so by that much).  With several thread counts
 the parallel variants are forced above one thread, as in ``isph.bench --parts threads``.
 
     python benchmarks/ppe_deflation.py [--cases "drop2d:4000,100000;drop3d:10000,50000"]
-        [--threads 1,2] [--steps 4] [--out results/bench/ppe_deflation.csv]
+        [--threads 1,2] [--steps 4] [--variants jacobi,deflation[,amg]]
+        [--out results/bench/ppe_deflation.csv]
 """
 import argparse
 import os
@@ -25,7 +26,7 @@ from isph import _numba, bench
 from isph._numba import set_threads
 
 PHASES = ("neighbours", "forces", "ppe_assemble", "ppe_solve")
-DEFAULT = "drop2d:4000,20000,100000;drop3d:1000,10000,50000,100000"
+DEFAULT = "drop2d:1000,2000,4000,20000,100000;drop3d:1000,10000,50000,100000"
 
 
 def parse(text):
@@ -38,12 +39,12 @@ def parse(text):
     return out
 
 
-def one(name, n, threads, steps):
+def one(name, n, threads, steps, variants=("jacobi", "deflation")):
     case = bench.CASES[name]
     set_threads(max(threads))
     bench._warm_compile(case)
     sims = {}
-    for pc in ("jacobi", "deflation"):
+    for pc in variants:
         bench.PRECONDITIONER = pc
         sims[pc] = bench._sim(case, bench._dx_for(case, n))
         for _ in range(2):
@@ -54,7 +55,7 @@ def one(name, n, threads, steps):
         _numba.FORCE = "parallel" if t > 1 else None
         rec = {pc: [] for pc in sims}
         for s in range(steps):
-            for pc in (sims if s % 2 == 0 else reversed(list(sims))):
+            for pc in (list(sims) if s % 2 == 0 else list(sims)[::-1]):
                 rec[pc].append(bench._step_record(sims[pc]))
         _numba.FORCE = None
         a, b = sims["jacobi"], sims["deflation"]
@@ -69,6 +70,9 @@ def one(name, n, threads, steps):
             row[f"step_over_ceiling_{pc}"] = row[f"step_s_{pc}"] / row[f"ceiling_s_{pc}"]
         row["step_ratio"] = row["step_s_jacobi"] / row["step_s_deflation"]
         row["solve_ratio"] = row["ppe_solve_s_jacobi"] / row["ppe_solve_s_deflation"]
+        if "amg" in sims:
+            row["step_ratio_amg"] = row["step_s_amg"] / row["step_s_deflation"]
+            row["solve_ratio_amg"] = row["ppe_solve_s_amg"] / row["ppe_solve_s_deflation"]
         row["aggregates"] = cs.nc
         row["coarse_bandwidth"] = cs.bw
         row["az_bytes_per_particle"] = (cs.azc.nbytes + cs.azv.nbytes + cs.azn.nbytes) / b.nf
@@ -80,7 +84,10 @@ def one(name, n, threads, steps):
         print(f"{name} N {row['N']} threads {t}: step {row['step_s_jacobi']:.4f} → "
               f"{row['step_s_deflation']:.4f} s ({row['step_ratio']:.2f}×), iterations "
               f"{row['iterations_jacobi']:.1f} → {row['iterations_deflation']:.1f}, "
-              f"solve {row['solve_ratio']:.2f}×", flush=True)
+              f"solve {row['solve_ratio']:.2f}×"
+              + (f"; amg step {row['step_s_amg']:.4f} s ({row['step_ratio_amg']:.2f}× "
+                 f"deflation's), iterations {row['iterations_amg']:.1f}" if "amg" in sims
+                 else ""), flush=True)
     return rows
 
 
@@ -89,15 +96,20 @@ def main(argv=None):
     ap.add_argument("--cases", default=DEFAULT, help="case:N,N;case:N (isph.bench cases)")
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--steps", type=int, default=4)
+    ap.add_argument("--variants", default="jacobi,deflation",
+                    help="jacobi,deflation (both required), optionally amg")
     ap.add_argument("--out", default="results/bench/ppe_deflation.csv")
     a = ap.parse_args(argv)
     threads = [int(t) for t in a.threads.split(",")]
     if a.steps < 1 or min(threads) < 1:
         raise SystemExit("--steps and --threads must be ≥ 1")
+    variants = tuple(a.variants.split(","))
+    if not {"jacobi", "deflation"} <= set(variants) <= {"jacobi", "deflation", "amg"}:
+        raise SystemExit(f"--variants: jacobi and deflation, optionally amg; got {a.variants!r}")
     rows = []
     t0 = time.perf_counter()
     for name, n in parse(a.cases):
-        rows += one(name, n, threads, a.steps)
+        rows += one(name, n, threads, a.steps, variants)
     bench.write_rows(a.out, rows)
     print(f"wrote {a.out} ({len(rows)} rows, {time.perf_counter() - t0:.0f} s)")
 

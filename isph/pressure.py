@@ -135,8 +135,9 @@ search direction kept A-orthogonal to the aggregates' indicator vectors, with E 
 factored (banded Cholesky) every solve and the rows of A Z filled by the assembly.  The
 iteration count stops growing with N (2D drop 14 at N 4·10³ and at 10⁵, where Jacobi
 needs 35 / 165; 3D 8 → 13 from 10³ to 10⁵, Jacobi 9 → 33) at about Jacobi's cost per
-iteration, so it beats AMG wherever AMG beat Jacobi (2D N 10⁵: 4.3× Jacobi's step; AMG
-was 2.0×).  Hence the default ``auto``: Jacobi until a solve needs more than
+iteration; in one run against AMG its step is 1.49× / 1.42× faster at 2D N 10⁵ / 10⁶
+and 1.06× / 1.12× at 3D N 5·10⁴ / 10⁵ (benchmarks/ppe_deflation.py --variants
+jacobi,deflation,amg).  Hence the default ``auto``: Jacobi until a solve needs more than
 ``AUTO_SWITCH_ITERATIONS``, deflated from the next assembly on; a Jacobi solve that
 runs out of iterations is redone with AMG, and AMG serves the rest of the run.
 Models: ``nair_tomar`` (above), ``none`` (D = 0; pure Neumann, the mean pressure is
@@ -503,8 +504,8 @@ def _pcg_impl(diag, hptr, iarr, ibase, hcoef, nf, b, xv, tol, maxiter, project_m
         pq = 0.0
         for ch in range(nchunk):
             pq += part[ch, 0]
-        if pq <= 0.0:
-            return -it, res  # breakdown: A not positive definite along p
+        if not pq > 0.0:
+            return -it, res  # breakdown: A not positive definite along p (or NaN)
         alpha = rz / pq
         mr = 0.0
         if project_mean:
@@ -648,8 +649,8 @@ def _dpcg_impl(diag, hptr, iarr, ibase, hcoef, nf, b, xv, tol, maxiter, qbuf, ag
         pq = 0.0
         for ch in range(nchunk):
             pq += part[ch, 0]
-        if pq <= 0.0:
-            return -it, res  # breakdown: A not positive definite along p
+        if not pq > 0.0:
+            return -it, res  # breakdown: A not positive definite along p (or NaN)
         alpha = rz / pq
         for ch in prange(nchunk):
             s = 0.0
@@ -746,8 +747,8 @@ def _aux_entries(hptr, iarr, ibase, hcoef, nf, thr):
 # 2D drop N 1,004: Jacobi 18.7 iterations → deflated 12.7, step 0.90–0.92×; N 2,004
 # 25 → 13.5, 1.03–1.06×; A/Δx 80 (N 4,004) 35 → 14, 1.14×; 3D N 992 9 → 8, 0.83–0.87×;
 # N 9,952 16 → 12, 0.95–0.97×; N 49,976 26 → 12.5, 1.18–1.25×.  The deflated step pays
-# its A Z rows in the assembly (about one bare pair loop) and the coarse solves, so it
-# wins once Jacobi needs ~23 (2D) / ~18 (3D) iterations.
+# its A Z rows in the assembly (+1.4–1.6 bare pair loops a step) and the coarse solves,
+# so it wins once Jacobi needs ~23 (2D) / ~18 (3D) iterations.
 # (Until session 27 the switch went to AMG at 60 / 50; AMG is now the fallback for a
 # Jacobi solve that runs out of iterations, and ``amg`` forces it.)
 AUTO_SWITCH_ITERATIONS = {2: 25, 3: 20}

@@ -191,3 +191,16 @@ def test_config_refuses_deflation_where_it_cannot_run():
             config.resolve(raw)
         with pytest.raises(config.ConfigError, match=text):
             config.resolve(raw)
+
+
+@pytest.mark.parametrize("preconditioner", ["jacobi", "deflation"])
+def test_a_nan_right_hand_side_stops_at_once(preconditioner):
+    """A NaN in the system is a breakdown at the first iteration (``not p·Ap > 0``),
+    not ppe_maxiter iterations of NaN."""
+    from isph.pressure import PressureSolveError
+    x, ppe = _ball(2, 1.0, 0.05, 3.0)
+    ppe.preconditioner = preconditioner
+    ppe.rhs[3] = np.nan
+    with pytest.raises(PressureSolveError, match="breakdown") as e:
+        ppe.solve(np.zeros(ppe.nf))
+    assert e.value.iterations <= 1

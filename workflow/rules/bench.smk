@@ -20,7 +20,8 @@
 #   results/bench/reorder.csv           particle order in memory: lattice, shuffled, sorted
 #   results/bench/neighbour_skin.csv    Verlet skin of the neighbour list on the drops
 #   results/bench/pysph.csv, pysph.png  semi-axis error vs wall time, particle-steps/s
-#   results/bench/{fused_pass,ppe_float32,ppe_warm_start,ppe_preconditioners}.csv  (bench_all)
+#   results/bench/{fused_pass,ppe_float32,ppe_warm_start,ppe_preconditioners,ppe_deflation}.csv
+#                                       (bench_all)
 #   (bench_quick: the same under results/bench/quick/)
 #
 # Config: an optional `bench:` section of config/config.yaml.  Every key is optional;
@@ -69,6 +70,7 @@ BENCH_SCRIPTS = {
     "ppe_float32": "--threads 2",                           # float32 PPE coefficients
     "ppe_warm_start": "--threads 1 --cases drop2d_a80,drop3d",  # extrapolated warm start
     "ppe_preconditioners": "--threads 1,2 --reps 5",        # Jacobi vs IC(0) vs AMG
+    "ppe_deflation": "--threads 1,2",                       # deflated vs Jacobi-PCG steps
 }
 
 
