@@ -427,6 +427,39 @@ def _symv_chunk(ch, nchunk, nf, hptr, iarr, ibase, hcoef, xin, qc):
         qc[i] += s
 
 
+@njit
+def _start_chunk(ch, nchunk, n, b, mb, diag, dinv):
+    """Chunk ch of a CG start: b −= mb, the Jacobi weights dinv; returns its Σ b²."""
+    s = 0.0
+    for i in range(ch * n // nchunk, (ch + 1) * n // nchunk):
+        b[i] -= mb
+        dinv[i] = 1.0 / diag[i] if diag[i] != 0.0 else 1.0
+        s += b[i] * b[i]
+    return s
+
+
+@njit
+def _apply_chunk(ch, nchunk, n, diag, p, qbuf, q):
+    """Chunk ch of q = A p from the mat-vec's chunk buffers; returns its Σ p·q."""
+    s = 0.0
+    for i in range(ch * n // nchunk, (ch + 1) * n // nchunk):
+        qi = diag[i] * p[i]
+        for c2 in range(nchunk):
+            qi += qbuf[c2, i]
+        q[i] = qi
+        s += p[i] * qi
+    return s
+
+
+@njit
+def _chunk_sum(part, col):
+    """Σ over the chunks of part[:, col], in chunk order (thread-count independent)."""
+    s = 0.0
+    for ch in range(part.shape[0]):
+        s += part[ch, col]
+    return s
+
+
 def _pcg_impl(diag, hptr, iarr, ibase, hcoef, nf, b, xv, tol, maxiter, project_mean, qbuf):
     """Jacobi-preconditioned CG on the symmetric matrix stored as its diagonal and
     strict upper triangle (hptr, columns iarr[ibase[i]:], hcoef: at most 6 bytes per
@@ -448,16 +481,8 @@ def _pcg_impl(diag, hptr, iarr, ibase, hcoef, nf, b, xv, tol, maxiter, project_m
             mb += b[i]
         mb /= n
     for ch in prange(nchunk):
-        s = 0.0
-        for i in range(ch * n // nchunk, (ch + 1) * n // nchunk):
-            b[i] -= mb
-            dinv[i] = 1.0 / diag[i] if diag[i] != 0.0 else 1.0
-            s += b[i] * b[i]
-        part[ch, 0] = s
-    bb = 0.0
-    for ch in range(nchunk):
-        bb += part[ch, 0]
-    bnorm = math.sqrt(bb)
+        part[ch, 0] = _start_chunk(ch, nchunk, n, b, mb, diag, dinv)
+    bnorm = math.sqrt(_chunk_sum(part, 0))
     if bnorm == 0.0:
         for i in range(n):
             xv[i] = 0.0
@@ -479,11 +504,8 @@ def _pcg_impl(diag, hptr, iarr, ibase, hcoef, nf, b, xv, tol, maxiter, project_m
             t += ri * p[i]
         part[ch, 0] = s
         part[ch, 1] = t
-    rr = 0.0
-    rz = 0.0
-    for ch in range(nchunk):
-        rr += part[ch, 0]
-        rz += part[ch, 1]
+    rr = _chunk_sum(part, 0)
+    rz = _chunk_sum(part, 1)
     res = math.sqrt(rr) / bnorm
     if res < tol:
         return 0, res
@@ -493,17 +515,8 @@ def _pcg_impl(diag, hptr, iarr, ibase, hcoef, nf, b, xv, tol, maxiter, project_m
         for ch in prange(nchunk):
             _symv_chunk(ch, nchunk, n, hptr, iarr, ibase, hcoef, p, qbuf[ch])
         for ch in prange(nchunk):
-            s = 0.0
-            for i in range(ch * n // nchunk, (ch + 1) * n // nchunk):
-                qi = diag[i] * p[i]
-                for c2 in range(nchunk):
-                    qi += qbuf[c2, i]
-                q[i] = qi
-                s += p[i] * qi
-            part[ch, 0] = s
-        pq = 0.0
-        for ch in range(nchunk):
-            pq += part[ch, 0]
+            part[ch, 0] = _apply_chunk(ch, nchunk, n, diag, p, qbuf, q)
+        pq = _chunk_sum(part, 0)
         if not pq > 0.0:
             return -it, res  # breakdown: A not positive definite along p (or NaN)
         alpha = rz / pq
@@ -523,11 +536,8 @@ def _pcg_impl(diag, hptr, iarr, ibase, hcoef, nf, b, xv, tol, maxiter, project_m
                 t += ri * dinv[i] * ri
             part[ch, 0] = s
             part[ch, 1] = t
-        rr = 0.0
-        rz_new = 0.0
-        for ch in range(nchunk):
-            rr += part[ch, 0]
-            rz_new += part[ch, 1]
+        rr = _chunk_sum(part, 0)
+        rz_new = _chunk_sum(part, 1)
         res = math.sqrt(rr) / bnorm
         if res < tol:
             return it, res
@@ -559,15 +569,8 @@ def _dpcg_impl(diag, hptr, iarr, ibase, hcoef, nf, b, xv, tol, maxiter, qbuf, ag
     cv = np.empty(nc)
     part = np.zeros((nchunk, 2))
     for ch in prange(nchunk):
-        s = 0.0
-        for i in range(ch * n // nchunk, (ch + 1) * n // nchunk):
-            dinv[i] = 1.0 / diag[i] if diag[i] != 0.0 else 1.0
-            s += b[i] * b[i]
-        part[ch, 0] = s
-    bb = 0.0
-    for ch in range(nchunk):
-        bb += part[ch, 0]
-    bnorm = math.sqrt(bb)
+        part[ch, 0] = _start_chunk(ch, nchunk, n, b, 0.0, diag, dinv)
+    bnorm = math.sqrt(_chunk_sum(part, 0))
     if bnorm == 0.0:
         for i in range(n):
             xv[i] = 0.0
@@ -612,11 +615,8 @@ def _dpcg_impl(diag, hptr, iarr, ibase, hcoef, nf, b, xv, tol, maxiter, qbuf, ag
                 cb[azc[i, k]] += azv[i, k] * zi  # (A Z)ᵀ z
         part[ch, 0] = s
         part[ch, 1] = t
-    rr = 0.0
-    rz = 0.0
-    for ch in range(nchunk):
-        rr += part[ch, 0]
-        rz += part[ch, 1]
+    rr = _chunk_sum(part, 0)
+    rz = _chunk_sum(part, 1)
     res = math.sqrt(rr) / bnorm
     if res < tol:
         return 0, res
@@ -638,17 +638,8 @@ def _dpcg_impl(diag, hptr, iarr, ibase, hcoef, nf, b, xv, tol, maxiter, qbuf, ag
         for ch in prange(nchunk):
             _symv_chunk(ch, nchunk, n, hptr, iarr, ibase, hcoef, p, qbuf[ch])
         for ch in prange(nchunk):
-            s = 0.0
-            for i in range(ch * n // nchunk, (ch + 1) * n // nchunk):
-                qi = diag[i] * p[i]
-                for c2 in range(nchunk):
-                    qi += qbuf[c2, i]
-                q[i] = qi
-                s += p[i] * qi
-            part[ch, 0] = s
-        pq = 0.0
-        for ch in range(nchunk):
-            pq += part[ch, 0]
+            part[ch, 0] = _apply_chunk(ch, nchunk, n, diag, p, qbuf, q)
+        pq = _chunk_sum(part, 0)
         if not pq > 0.0:
             return -it, res  # breakdown: A not positive definite along p (or NaN)
         alpha = rz / pq
@@ -669,11 +660,8 @@ def _dpcg_impl(diag, hptr, iarr, ibase, hcoef, nf, b, xv, tol, maxiter, qbuf, ag
                     cb[azc[i, k]] += azv[i, k] * zi
             part[ch, 0] = s
             part[ch, 1] = t
-        rr = 0.0
-        rz_new = 0.0
-        for ch in range(nchunk):
-            rr += part[ch, 0]
-            rz_new += part[ch, 1]
+        rr = _chunk_sum(part, 0)
+        rz_new = _chunk_sum(part, 1)
         res = math.sqrt(rr) / bnorm
         if res < tol:
             return it, res
