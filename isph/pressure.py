@@ -554,8 +554,8 @@ _PCG = dual(_pcg_impl)
 def _dpcg_impl(diag, hptr, iarr, ibase, hcoef, nf, b, xv, tol, maxiter, qbuf, agg, azc, azv,
                azn, lb, cbuf):
     """Deflated Jacobi-PCG (Saad et al. 2000; :mod:`isph.deflation`): the start corrected
-    by the coarse solve, x ← x + Z E⁻¹ Zᵀ r, and every search direction p = z − Z E⁻¹
-    (A Z)ᵀ z.  The same matrix storage, chunks and fixed-order sums as :func:`_pcg_impl`;
+    by the coarse solve, x ← x + Z E⁻¹ Zᵀ r (then r = b − A x by a second mat-vec), and
+    every search direction p = z − Z E⁻¹ (A Z)ᵀ z.  The same matrix storage, chunks and fixed-order sums as :func:`_pcg_impl`;
     the coarse sums go through the chunk buffers cbuf (chunks, nc), the banded coarse
     solve runs serially.  Returns (iterations, relative residual); iterations < 0 flags
     a breakdown."""
@@ -589,13 +589,19 @@ def _dpcg_impl(diag, hptr, iarr, ibase, hcoef, nf, b, xv, tol, maxiter, qbuf, ag
             ri = b[i] - ax
             r[i] = ri
             cb[agg[i]] += ri
-    # coarse correction of the start: y = E⁻¹ Zᵀ r, x += Z y, r −= (A Z) y
+    # coarse correction of the start: y = E⁻¹ Zᵀ r, x += Z y, and r = b − A x again by a
+    # mat-vec (not r −= (A Z) y: every residual CG tests is then b − A x itself, whatever
+    # A Z is, so a wrong A Z could only slow the solve, never pass a wrong answer)
     for J in range(nc):
         s = 0.0
         for ch in range(nchunk):
             s += cbuf[ch, J]
         cv[J] = s
     _band_solve(lb, cv)
+    for i in prange(n):
+        xv[i] += cv[agg[i]]
+    for ch in prange(nchunk):
+        _symv_chunk(ch, nchunk, n, hptr, iarr, ibase, hcoef, xv, qbuf[ch])
     for ch in prange(nchunk):
         s = 0.0
         t = 0.0
@@ -603,10 +609,10 @@ def _dpcg_impl(diag, hptr, iarr, ibase, hcoef, nf, b, xv, tol, maxiter, qbuf, ag
         for J in range(nc):
             cb[J] = 0.0
         for i in range(ch * n // nchunk, (ch + 1) * n // nchunk):
-            xv[i] += cv[agg[i]]
-            ri = r[i]
-            for k in range(azn[i]):
-                ri -= azv[i, k] * cv[azc[i, k]]
+            ax = diag[i] * xv[i]
+            for c2 in range(nchunk):
+                ax += qbuf[c2, i]
+            ri = b[i] - ax
             r[i] = ri
             zi = dinv[i] * ri
             s += ri * ri
@@ -620,6 +626,7 @@ def _dpcg_impl(diag, hptr, iarr, ibase, hcoef, nf, b, xv, tol, maxiter, qbuf, ag
     res = math.sqrt(rr) / bnorm
     if res < tol:
         return 0, res
+    res0 = res
     beta = 0.0
     it = 0
     while True:
@@ -665,12 +672,17 @@ def _dpcg_impl(diag, hptr, iarr, ibase, hcoef, nf, b, xv, tol, maxiter, qbuf, ag
         res = math.sqrt(rr) / bnorm
         if res < tol:
             return it, res
+        if not res < DPCG_DIVERGED * res0:
+            return it, res  # diverging (A Z inconsistent with A): the caller falls back
         beta = rz_new / rz
         rz = rz_new
     return it, res
 
 
 _DPCG = dual(_dpcg_impl)
+# the deflated CG stops once its residual exceeds this multiple of its start's: measured,
+# an A Z off A·Z by 1e-6 relative (tests/test_deflation.py) makes it diverge to 1e13
+DPCG_DIVERGED = 1e4
 
 AUX_RADIUS = 1.5  # pairs kept in the auxiliary AMG matrix: r < AUX_RADIUS Δx
 
@@ -1011,9 +1023,10 @@ class PPE:
         return agg, codes, grid, table, self._azc, self._azv, self._azn, self._azbw
 
     def _solve_deflated(self, b, x):
-        """Deflated Jacobi-PCG (:mod:`isph.deflation`); Jacobi-PCG where the coarse space
-        cannot serve this matrix (counted in ``deflation_fallbacks``, reason in
-        ``deflation_why``)."""
+        """Deflated Jacobi-PCG (:mod:`isph.deflation`); Jacobi-PCG from the same start
+        where the coarse space cannot serve this matrix or the deflated CG breaks down or
+        does not converge (counted in ``deflation_fallbacks``, the reason in
+        ``deflation_why``; the iterations add up)."""
         nf = self.nf
         nnz = 2 * int(self.hptr[nf])
         agg, _, _, _, azc, azv, azn, azbw = self._az
@@ -1022,7 +1035,9 @@ class PPE:
         cs = CoarseSpace(agg, self._nc, azc, azv, azn,
                          -1 if nf and azbw.min() < 0 else (azbw.max() if nf else 0))
         self.coarse = cs
+        it = 0
         if cs.ok:
+            x0 = x.copy()
             qbuf = np.empty((_chunks(nnz), nf))
             cbuf = np.empty((qbuf.shape[0], cs.nc))
             it, res = _DPCG(nnz, self.diag, self.hptr, self.iarr, self.ibase, self.hcoef, nf,
@@ -1030,12 +1045,21 @@ class PPE:
                             cs.azn, cs.lb, cbuf, threshold=SERIAL_NNZ,
                             units=lambda res: abs(res[0]) + 2)
             self.last_preconditioner = "deflation"
+            if it >= 0 and res < self.tol:
+                return x, it, res
+            why = (f"deflated CG {'broke down' if it < 0 else 'did not converge'} "
+                   f"(relative residual {res:.3e} after {abs(it)} iterations)")
+            x[:] = x0
+            it = abs(it)
         else:
-            self.deflation_fallbacks += 1
-            self.deflation_why = cs.why
-            it, res = _pcg(self.diag, self.hptr, self.iarr, self.ibase, self.hcoef, nf, b, x,
-                           self.tol, self.maxiter, False)
-            self.last_preconditioner = "jacobi"
+            why = cs.why
+        # Jacobi-PCG from the same start where the coarse space cannot serve this matrix
+        self.deflation_fallbacks += 1
+        self.deflation_why = why
+        it2, res = _pcg(self.diag, self.hptr, self.iarr, self.ibase, self.hcoef, nf, b, x,
+                        self.tol, self.maxiter, False)
+        self.last_preconditioner = "jacobi"
+        it = it + it2 if it2 >= 0 else -(it - it2)
         if it < 0:
             raise PressureSolveError(
                 f"PPE: CG breakdown (matrix not positive definite) after {-it} iterations, "

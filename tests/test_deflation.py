@@ -196,11 +196,28 @@ def test_config_refuses_deflation_where_it_cannot_run():
 @pytest.mark.parametrize("preconditioner", ["jacobi", "deflation"])
 def test_a_nan_right_hand_side_stops_at_once(preconditioner):
     """A NaN in the system is a breakdown at the first iteration (``not p·Ap > 0``),
-    not ppe_maxiter iterations of NaN."""
+    not ppe_maxiter iterations of NaN (deflated: its first and that of the Jacobi-PCG it
+    falls back to)."""
     from isph.pressure import PressureSolveError
     x, ppe = _ball(2, 1.0, 0.05, 3.0)
     ppe.preconditioner = preconditioner
     ppe.rhs[3] = np.nan
     with pytest.raises(PressureSolveError, match="breakdown") as e:
         ppe.solve(np.zeros(ppe.nf))
-    assert e.value.iterations <= 1
+    assert e.value.iterations <= (1 if preconditioner == "jacobi" else 2)
+
+
+def test_a_wrong_a_z_falls_back_instead_of_passing_a_wrong_answer():
+    """Every residual the deflated CG tests is b − A x itself (the start's is recomputed
+    by a mat-vec after the coarse correction).  An A Z inconsistent with A — here off by
+    1e-6 relative, which makes the deflated CG diverge (measured: to 1e13 in 5000
+    iterations) — is stopped early (``DPCG_DIVERGED``) and the solve redone with
+    Jacobi-PCG from the same start, counted with its reason; the answer solves A p = b."""
+    x, ppe = _ball(2, 1.0, 0.05, 3.0)
+    A = ppe.matrix()
+    ppe._az[5][:, 0] *= 1.0 + 1e-6  # A Z no longer quite A times Z
+    p = ppe.solve(np.zeros(ppe.nf))
+    assert ppe.last_preconditioner == "jacobi" and ppe.deflation_fallbacks == 1
+    assert "did not converge" in ppe.deflation_why
+    assert ppe.last_iterations < 500
+    assert np.linalg.norm(ppe.rhs - A @ p) < 1e-10 * np.linalg.norm(ppe.rhs)
