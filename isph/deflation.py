@@ -31,9 +31,11 @@ The assembly (:func:`isph.pressure._assemble_impl`) fills it: each row from its 
 j > i as it stores them and, for the pairs j < i whose coefficient row j stores, from
 the same coefficient computed again (bitwise equal: it depends on |r_ij| only).
 
-Measured on one assembled PPE (tol 1e-8, warm start as in a run; benchmarks in
-results/bench/README.md): 2D drop A/Δx 80 38 → 15 iterations, 2D N 10⁵ 179 → 15, 3D
-drop N 5·10⁴ 27 → 13, at side 2h.
+Measured on one assembled PPE (session 27, a scratch prototype; tol 1e-8, warm start
+as in a run): 2D drop A/Δx 80 38 → 15 iterations, 2D N 10⁵ 179 → 15, 3D drop N 5·10⁴
+27 → 13, at side 2h (side h: 8 / 8 / 8, but its coarse problem is 4–8× larger and its
+band 2–4× wider).  Steps, one process: benchmarks/ppe_deflation.py,
+results/bench/README.md.
 """
 import math
 

@@ -139,7 +139,11 @@ iteration; in one run against AMG its step is 1.49× / 1.42× faster at 2D N 10�
 and 1.06× / 1.12× at 3D N 5·10⁴ / 10⁵ (benchmarks/ppe_deflation.py --variants
 jacobi,deflation,amg).  Hence the default ``auto``: Jacobi until a solve needs more than
 ``AUTO_SWITCH_ITERATIONS``, deflated from the next assembly on; a Jacobi solve that
-runs out of iterations is redone with AMG, and AMG serves the rest of the run.
+runs out of iterations is redone with AMG, and AMG serves the rest of the run.  The
+deflated CG tests only true residuals (the start's recomputed after the coarse
+correction), stops when it diverges, and a solve it cannot finish is redone with
+Jacobi-PCG (``PPE.deflation_fallbacks``); deflation needs A Z consistent with A — off by
+1e-6 relative, it diverges.
 Models: ``nair_tomar`` (above), ``none`` (D = 0; pure Neumann, the mean pressure is
 pinned to p_o), ``heuristic`` (particles with kernel sum below a threshold are set to
 p_o, the approach the paper argues against; kept for comparison).
