@@ -748,11 +748,12 @@ def _aux_entries(hptr, iarr, ibase, hcoef, nf, thr):
 # numerics.preconditioner auto: switch Jacobi -> the deflated solve after a Jacobi solve
 # needing more iterations than this.  Session 27 (benchmarks/ppe_deflation.py, the same
 # drop stepped both ways in one process, 1 and 2 threads; results/bench/README.md):
-# 2D drop N 1,004: Jacobi 18.7 iterations → deflated 12.7, step 0.90–0.92×; N 2,004
-# 25 → 13.5, 1.03–1.06×; A/Δx 80 (N 4,004) 35 → 14, 1.14×; 3D N 992 9 → 8, 0.83–0.87×;
-# N 9,952 16 → 12, 0.95–0.97×; N 49,976 26 → 12.5, 1.18–1.25×.  The deflated step pays
-# its A Z rows in the assembly (+1.4–1.6 bare pair loops a step) and the coarse solves,
-# so it wins once Jacobi needs ~23 (2D) / ~18 (3D) iterations.
+# 2D drop N 1,004: Jacobi 19 iterations → deflated 12.8, step 0.86–0.90×; N 2,004
+# 25.5 → 13.8, 0.96–1.02×; A/Δx 80 (N 4,004) 35.5 → 13.8, 1.17–1.20×; 3D N 992 9 → 8,
+# 0.77–0.80×; N 9,952 16 → 12, 0.86–1.11× (this size scatters ±0.13× between runs);
+# N 49,976 26.5 → 12.5, 1.19–1.21×.  The deflated step pays its A Z rows in the
+# assembly (+1.3–1.7 bare pair loops a step) and the coarse solves, so it wins once
+# Jacobi needs ~25 (2D) / ~16–20 (3D) iterations.
 # (Until session 27 the switch went to AMG at 60 / 50; AMG is now the fallback for a
 # Jacobi solve that runs out of iterations, and ``amg`` forces it.)
 AUTO_SWITCH_ITERATIONS = {2: 25, 3: 20}
