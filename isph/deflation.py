@@ -16,8 +16,8 @@ CG runs in the A-orthogonal complement of span(Z), and its rate is set by the co
 number there, which for aggregates of a fixed size in kernels no longer grows with N.
 
 Aggregates are the occupied cells of a grid of side ``cell`` · h (default 2h) over the
-fluid, numbered lexicographically with the axis of fewest cells varying fastest, so
-that E is banded (bandwidth ≈ the cells of one plane) and its Cholesky factor is
+fluid, numbered lexicographically with the periodic axes and then the axis of fewest
+cells varying fastest, so that E is banded (bandwidth ≈ the cells of one plane) and its Cholesky factor is
 computed and applied in compiled loops (``band_cholesky``, ``band_solve``; no LAPACK,
 so the result does not depend on a BLAS's threads).  Along a periodic axis the grid has
 a whole number of cells per period (side ≥ ``cell`` · h), so a cell's neighbours are
@@ -26,10 +26,11 @@ its adjacent cells through the boundary too.
 A Z is stored row by row in (2R + 1)^d slots, R = ⌈2h/side⌉ (27 in 3D at side 2h): the
 assembly adds each pair's coefficient to the slot of the neighbour's cell offset (no
 search), then :func:`compact_row` turns the slots into the row's (aggregate, value)
-entries.
-The assembly (:func:`isph.pressure._assemble_impl`) fills it: each row from its pairs
-j > i as it stores them and, for the pairs j < i whose coefficient row j stores, from
-the same coefficient computed again (bitwise equal: it depends on |r_ij| only).
+entries.  The assembly (:func:`isph.pressure._assemble_impl`) fills it: each row from
+its pairs j > i as it stores them and, for the pairs j < i whose coefficient row j
+stores, from the same coefficient computed again (bitwise equal: it depends on |r_ij|
+only).  Deflation needs A Z consistent with A: off by 1e-6 relative, the deflated CG
+diverges (the solve then falls back to Jacobi-PCG, :mod:`isph.pressure`).
 
 Measured on one assembled PPE (session 27, a scratch prototype; tol 1e-8, warm start
 as in a run): 2D drop A/Δx 80 38 → 15 iterations, 2D N 10⁵ 179 → 15, 3D drop N 5·10⁴
