@@ -10,7 +10,8 @@ a scheduler time slice (milliseconds) on a busy one, which is more than a whole 
 a small problem: so below ``PARALLEL_MIN_WORK`` pairs (or matrix entries), or on one
 thread, the serial variant runs; above it a :class:`Dual` times its calls and runs the
 variant that has been faster per unit of work lately (an exponential average, the other
-variant re-tried every ``PROBE_EVERY`` calls).  The averages are kept per problem size
+variant re-tried every ``PROBE_EVERY`` calls; a variant's first call in a process is not
+timed, since it may include its JIT compilation).  The averages are kept per problem size
 (work rounded to a power of two) and thread count: a thread wake-up is a fixed cost, so
 a cost per unit of work learnt on a small problem (a warm-up, a tiny test scene) says
 nothing about a large one — with one shared average, the warm-up left the parallel
@@ -78,6 +79,10 @@ class Dual:
                          pnjit(_renamed(fn, "__parallel")))
         self.costs = {}  # (log2 work, threads) -> [serial, parallel] s per unit of work
         self.calls = 0
+        # the first call of each variant in a process is not timed: it may include the
+        # JIT compilation (a cold cache), seconds that would make that variant look
+        # slower than it is for many calls (until probes average it out)
+        self.warmed = [False, False]
         self.__doc__ = fn.__doc__
         self.__name__ = fn.__name__
 
@@ -119,6 +124,9 @@ class Dual:
         t0 = time.perf_counter()
         res = self.variants[k](*args)
         dt = time.perf_counter() - t0
+        if not self.warmed[k]:
+            self.warmed[k] = True
+            return res
         w = max(work, 1) * (units(res) if units is not None else 1)
         c = dt / w
         cost = self._cost(work)

@@ -68,3 +68,26 @@ def test_costs_learnt_on_small_problems_do_not_decide_large_ones(monkeypatch):
         assert d.choose(50_000_000, threshold=0) == 0  # one thread: always serial
     finally:
         numba.set_num_threads(old)
+
+
+def test_the_first_call_of_a_variant_is_not_timed():
+    """A variant's first call in a process may compile it (seconds on a cold cache);
+    that call is not counted, so a cold cache does not keep the parallel variant looking
+    slower for the many calls until its probes average the compile time out (measured:
+    a cold-cache 2-thread 3D drop of N 2·10⁴ ran the serial deflated PCG for its whole
+    run, 0.97–1.01 s a step; with this, the parallel one, 0.64–0.68 s)."""
+    import numpy as np
+    from isph import _numba
+
+    def _fill_impl(out):
+        for i in _numba.prange(out.shape[0]):
+            out[i] = 1.0
+
+    d = _numba.Dual(_fill_impl)
+    out = np.zeros(10)
+    d.run(0, 10, out)
+    assert d._cost(10) == [None, None] and out.sum() == 10.0
+    d.run(0, 10, out)
+    c = d._cost(10)
+    assert c[0] is not None and c[0] < 1e-2 and c[1] is None
+
