@@ -245,17 +245,13 @@ def band_solve(lb, v):
 class CoarseSpace:
     """Z (the aggregates ``agg``, ``nc`` of them), the rows of A Z (``azc``, ``azv``,
     ``azn``: filled by the PPE assembly) and the banded Cholesky factor ``lb`` of E =
-    Zᵀ A Z.  ``ok`` is False (with ``why``) when it cannot serve: a row touching more
-    aggregates than its capacity (``bw`` < 0), or E not positive definite."""
+    Zᵀ A Z (``bw``: its bandwidth).  ``ok`` is False (with ``why``) when it cannot
+    serve: E not positive definite."""
 
     def __init__(self, agg, nc, azc, azv, azn, bw):
         self.agg, self.nc, self.azc, self.azv, self.azn = agg, int(nc), azc, azv, azn
         self.bw = int(bw)
         self.ok, self.why = True, ""
-        self.lb = np.zeros((0, 1))
-        if self.bw < 0:
-            self.ok, self.why = False, f"a row touches more than {azc.shape[1]} aggregates"
-            return
         self.lb = coarse_band(agg, azc, azv, azn, self.nc, self.bw)
         if not band_cholesky(self.lb):
             self.ok, self.why = False, "E = Zᵀ A Z is not positive definite"

@@ -443,16 +443,34 @@ def _start_chunk(ch, nchunk, n, b, mb, diag, dinv):
 
 
 @njit
+def _row_product(i, diag, v, qbuf):
+    """(A v)_i: the diagonal term plus the chunk buffers of the symmetric mat-vec, summed
+    in chunk order (thread-count independent)."""
+    s = diag[i] * v[i]
+    for c in range(qbuf.shape[0]):
+        s += qbuf[c, i]
+    return s
+
+
+@njit
 def _apply_chunk(ch, nchunk, n, diag, p, qbuf, q):
     """Chunk ch of q = A p from the mat-vec's chunk buffers; returns its Σ p·q."""
     s = 0.0
     for i in range(ch * n // nchunk, (ch + 1) * n // nchunk):
-        qi = diag[i] * p[i]
-        for c2 in range(nchunk):
-            qi += qbuf[c2, i]
+        qi = _row_product(i, diag, p, qbuf)
         q[i] = qi
         s += p[i] * qi
     return s
+
+
+@njit
+def _coarse_sum(cbuf, cv):
+    """cv = Σ over the chunks of cbuf (chunks, nc), in chunk order."""
+    for J in range(cv.shape[0]):
+        s = 0.0
+        for ch in range(cbuf.shape[0]):
+            s += cbuf[ch, J]
+        cv[J] = s
 
 
 @njit
@@ -498,10 +516,7 @@ def _pcg_impl(diag, hptr, iarr, ibase, hcoef, nf, b, xv, tol, maxiter, project_m
         s = 0.0
         t = 0.0
         for i in range(ch * n // nchunk, (ch + 1) * n // nchunk):
-            ax = diag[i] * xv[i]
-            for c2 in range(nchunk):
-                ax += qbuf[c2, i]
-            ri = b[i] - ax
+            ri = b[i] - _row_product(i, diag, xv, qbuf)
             r[i] = ri
             p[i] = dinv[i] * ri
             s += ri * ri
@@ -587,20 +602,13 @@ def _dpcg_impl(diag, hptr, iarr, ibase, hcoef, nf, b, xv, tol, maxiter, qbuf, ag
         for J in range(nc):
             cb[J] = 0.0
         for i in range(ch * n // nchunk, (ch + 1) * n // nchunk):
-            ax = diag[i] * xv[i]
-            for c2 in range(nchunk):
-                ax += qbuf[c2, i]
-            ri = b[i] - ax
+            ri = b[i] - _row_product(i, diag, xv, qbuf)
             r[i] = ri
             cb[agg[i]] += ri
     # coarse correction of the start: y = E⁻¹ Zᵀ r, x += Z y, and r = b − A x again by a
     # mat-vec (not r −= (A Z) y: every residual CG tests is then b − A x itself, whatever
     # A Z is, so a wrong A Z could only slow the solve, never pass a wrong answer)
-    for J in range(nc):
-        s = 0.0
-        for ch in range(nchunk):
-            s += cbuf[ch, J]
-        cv[J] = s
+    _coarse_sum(cbuf, cv)
     _band_solve(lb, cv)
     for i in prange(n):
         xv[i] += cv[agg[i]]
@@ -613,10 +621,7 @@ def _dpcg_impl(diag, hptr, iarr, ibase, hcoef, nf, b, xv, tol, maxiter, qbuf, ag
         for J in range(nc):
             cb[J] = 0.0
         for i in range(ch * n // nchunk, (ch + 1) * n // nchunk):
-            ax = diag[i] * xv[i]
-            for c2 in range(nchunk):
-                ax += qbuf[c2, i]
-            ri = b[i] - ax
+            ri = b[i] - _row_product(i, diag, xv, qbuf)
             r[i] = ri
             zi = dinv[i] * ri
             s += ri * ri
@@ -635,11 +640,7 @@ def _dpcg_impl(diag, hptr, iarr, ibase, hcoef, nf, b, xv, tol, maxiter, qbuf, ag
     it = 0
     while True:
         # p = β p + z − Z μ,  μ = E⁻¹ (A Z)ᵀ z  (the sums of the last update pass)
-        for J in range(nc):
-            s = 0.0
-            for ch in range(nchunk):
-                s += cbuf[ch, J]
-            cv[J] = s
+        _coarse_sum(cbuf, cv)
         _band_solve(lb, cv)
         for i in prange(n):
             p[i] = dinv[i] * r[i] - cv[agg[i]] + beta * p[i]
@@ -697,10 +698,7 @@ def _matvec_impl(diag, hptr, iarr, ibase, hcoef, nf, xin, qbuf, out):
     for ch in prange(nchunk):
         _symv_chunk(ch, nchunk, nf, hptr, iarr, ibase, hcoef, xin, qbuf[ch])
     for i in prange(nf):
-        s = diag[i] * xin[i]
-        for c in range(nchunk):
-            s += qbuf[c, i]
-        out[i] = s
+        out[i] = _row_product(i, diag, xin, qbuf)
 
 
 _MATVEC = dual(_matvec_impl)
@@ -1010,9 +1008,9 @@ class PPE:
             self.preconditioner == "auto" and self.use_deflation and not self.use_amg)
 
     def _coarse_buffers(self, x, nf, lengths):
-        """(agg, azc, azv, azn, azbw) for the assembly: the aggregates of this
-        configuration and the A Z rows to fill when the solve will deflate, else empty
-        arrays (the assembly then skips A Z)."""
+        """(agg, codes, grid, table, azc, azv, azn, azbw) for the assembly: the
+        aggregates of this configuration and the A Z rows to fill when the solve will
+        deflate, else empty arrays (the assembly then skips A Z)."""
         if not (nf > 0 and self._deflates()):
             return _NO_AZ
         agg, nc, codes, grid, table = aggregates(x, nf, lengths, self.deflation_cell * self.h,
@@ -1037,8 +1035,7 @@ class PPE:
         agg, _, _, _, azc, azv, azn, azbw = self._az
         if azc.shape[0] != nf:
             raise RuntimeError("PPE: deflated solve without its assembly (call assemble first)")
-        cs = CoarseSpace(agg, self._nc, azc, azv, azn,
-                         -1 if nf and azbw.min() < 0 else (azbw.max() if nf else 0))
+        cs = CoarseSpace(agg, self._nc, azc, azv, azn, int(azbw.max()) if nf else 0)
         self.coarse = cs
         it = 0
         if cs.ok:
