@@ -196,15 +196,20 @@ def test_config_refuses_deflation_where_it_cannot_run():
 @pytest.mark.parametrize("preconditioner", ["jacobi", "deflation"])
 def test_a_nan_right_hand_side_stops_at_once(preconditioner):
     """A NaN in the system is a breakdown at the first iteration (``not p·Ap > 0``),
-    not ppe_maxiter iterations of NaN (deflated: its first and that of the Jacobi-PCG it
-    falls back to)."""
+    not ppe_maxiter iterations of NaN.  Deflated: the deflated CG breaks down at its
+    first, then the Jacobi-PCG it falls back to at its own first (the counts add up)."""
     from isph.pressure import PressureSolveError
     x, ppe = _ball(2, 1.0, 0.05, 3.0)
     ppe.preconditioner = preconditioner
     ppe.rhs[3] = np.nan
     with pytest.raises(PressureSolveError, match="breakdown") as e:
         ppe.solve(np.zeros(ppe.nf))
-    assert e.value.iterations <= (1 if preconditioner == "jacobi" else 2)
+    its = e.value.iterations
+    if preconditioner == "deflation":
+        assert ppe.deflation_fallbacks == 1
+        assert "broke down" in ppe.deflation_why and "after 1 iterations" in ppe.deflation_why
+        its -= 1  # the deflated CG's one iteration; what is left is Jacobi's
+    assert its <= 1
 
 
 def test_a_wrong_a_z_falls_back_instead_of_passing_a_wrong_answer():
