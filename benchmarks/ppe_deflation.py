@@ -76,6 +76,8 @@ def one(name, n, threads, steps, variants=("jacobi", "deflation")):
         row["aggregates"] = cs.nc
         row["coarse_bandwidth"] = cs.bw
         row["az_bytes_per_particle"] = (cs.azc.nbytes + cs.azv.nbytes + cs.azn.nbytes) / b.nf
+        # the assembly's chunk buffers of A Z (kept between steps)
+        row["az_buffer_bytes_per_particle"] = b.ppe._azt.nbytes / b.nf
         row["fallbacks"] = b.ppe.deflation_fallbacks
         row["dx_between_runs_over_dx"] = float(np.abs(a.state.x - b.state.x).max() / a.der.dx)
         row["dp_between_runs_over_range"] = float(np.abs(a.state.p - b.state.p).max()

@@ -27,10 +27,13 @@ A Z is stored row by row in (2R + 1)^d slots, R = ⌈2h/side⌉ (27 in 3D at sid
 assembly adds each pair's coefficient to the slot of the neighbour's cell offset (no
 search), then :func:`compact_row` turns the slots into the row's (aggregate, value)
 entries.  The assembly (:func:`isph.pressure._assemble_impl`) fills it: each row from
-its pairs j > i as it stores them and, for the pairs j < i whose coefficient row j
-stores, from the same coefficient computed again (bitwise equal: it depends on |r_ij|
-only).  Deflation needs A Z consistent with A: off by 1e-6 relative, the deflated CG
-diverges (the solve then falls back to Jacobi-PCG, :mod:`isph.pressure`).
+its pairs j > i as it stores them, and row j from the same coefficient at the mirrored
+slot (the offset negated: (2R + 1)^d − 1 − s) through the assembling chunk's buffer,
+which each row adds in chunk order before it is compacted (session 27 evaluated the
+pairs j < i a second time in row i instead; the buffers made the A Z part of the
+assembly 1.6× cheaper, results/bench/README.md).  Deflation needs A Z consistent with A:
+off by 1e-6 relative, the deflated CG diverges (the solve then falls back to
+Jacobi-PCG, :mod:`isph.pressure`).
 
 Measured on one assembled PPE (session 27, a scratch prototype; tol 1e-8, warm start
 as in a run): 2D drop A/Δx 80 38 → 15 iterations, 2D N 10⁵ 179 → 15, 3D drop N 5·10⁴

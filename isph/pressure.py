@@ -209,16 +209,18 @@ def lattice_kernel_sum(dim, dx, h):
     return float(V * (kernels.w(0.0, h, dim) + sum(kernels.w(ri, h, dim) for ri in r)))
 
 
-def _upper_scan(indptr, indices, nf, hptr, ibase, bad):
+def _upper_scan(indptr, indices, nf, hptr, ibase, bad, top):
     """hptr = prefix sums of the number of fluid neighbours j > i of each fluid row i
     (the entries kept of the symmetric matrix); ibase[i] = where they start in
     ``indices`` if the row is partitioned (j < i, then fluid j > i, then j ≥ nf: see
-    NeighborSearch), else bad[i] = True (the PPE then keeps its own index copy)."""
+    NeighborSearch), else bad[i] = True (the PPE then keeps its own index copy);
+    top[i] = the largest of i and its fluid neighbours j > i."""
     for i in prange(nf):
         c = 0
         g = 0
         first = -1
         wrong = False
+        mx = i
         for k in range(indptr[i], indptr[i + 1]):
             j = indices[k]
             grp = 0 if j < i else (1 if j < nf else 2)
@@ -227,8 +229,10 @@ def _upper_scan(indptr, indices, nf, hptr, ibase, bad):
             g = grp
             if grp == 1:
                 c += 1
+                mx = max(mx, j)
                 if first < 0:
                     first = k
+        top[i] = mx
         hptr[i + 1] = c
         ibase[i] = first if first >= 0 else indptr[i]
         bad[i] = wrong
@@ -243,15 +247,19 @@ _UPPER = dual(_upper_scan)
 def _assemble_impl(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, kap, mode,
                    gw, fdef, p_o, dt_half, ksum_full, threshold, clip, hptr, hidx, hcoef, diag,
                    rhs, deficiency, flagged, buf, own, write_idx, agg, codes, grid, table, azc,
-                   azv, azn, azbw):
+                   azv, azn, azbw, azt, azt_lo, azt_off):
     """Each pair once, from the row of its lower index (a fluid–wall pair from the fluid
     row); the symmetric sums (Σc over fluid neighbours, the divergence, the heuristic
     elimination) go to both rows through the chunk buffers buf (chunks, nf, 3); the wall
     sums, which only the own row adds, to own (nf, 2).  With ``azc`` of nf rows, also the
     rows of A Z for the deflated solve (:mod:`isph.deflation`: agg, codes, grid, table
-    from :func:`isph.deflation.aggregates`): the pairs j < i evaluated again from row i,
-    so that each row writes only its own entries; azbw[i] = the row's largest
-    |agg(j) − agg(i)|."""
+    from :func:`isph.deflation.aggregates`): row i's slots from its pairs j > i, and row
+    j's from the same coefficient through chunk ch's buffer at the mirrored slot (the
+    cell offset negated), so that no pair is evaluated twice; then each row adds the
+    chunk buffers that hold it, in chunk order, and is compacted.  The buffers are the
+    rows of azt (rows, slots): chunk ch's covers rows azt_lo[ch] ≤ j < azt_lo[ch] +
+    azt_off[ch + 1] − azt_off[ch] (its first row to the largest neighbour of its rows) at
+    azt_off[ch] + j − azt_lo[ch].  azbw[i] = the row's largest |agg(j) − agg(i)|."""
     d = x.shape[1]
     nchunk = buf.shape[0]
     L0, L1, L2 = lengths[0], lengths[1], lengths[2]
@@ -273,11 +281,18 @@ def _assemble_impl(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, 
                     r2 += dx * dx
                 s += kernels.w(math.sqrt(r2), h, d)
             flagged[i] = V * s < threshold * ksum_full
+    nslot = azv.shape[1]
     for ch in prange(nchunk):
         bb = buf[ch]
         for i in range(nf):
             for a in range(3):
                 bb[i, a] = 0.0
+        tt = azt[azt_off[ch]:azt_off[ch + 1]]  # (0, 1) when there is no A Z to fill
+        tlo = azt_lo[ch]
+        if do_az:
+            for r in range(tt.shape[0]):
+                for sl in range(nslot):
+                    tt[r, sl] = 0.0
         for i in range(ch * nf // nchunk, (ch + 1) * nf // nchunk):
             sum_f = 0.0
             sum_w = 0.0
@@ -302,27 +317,12 @@ def _assemble_impl(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, 
                 ci0 = codes[i] & CODE_MASK
                 ci1 = (codes[i] >> CODE_BITS) & CODE_MASK
                 ci2 = codes[i] >> (2 * CODE_BITS)
-                for sl in range(azv.shape[1]):
+                for sl in range(nslot):
                     azv[i, sl] = 0.0
             for k in range(indptr[i], indptr[i + 1]):
                 j = indices[k]
                 if j < i:
-                    # fluid pair evaluated from row j; A Z needs it in this row too
-                    if do_az and not (fi or (mode == 2 and flagged[j])):
-                        dx0 = min_image(xi0 - x[j, 0], L0)
-                        dx1 = min_image(xi1 - x[j, 1], L1)
-                        dx2 = min_image(xi2 - x[j, 2], L2) if d == 3 else 0.0
-                        r2 = dx0 * dx0 + dx1 * dx1 + dx2 * dx2
-                        cl = cc * r2 * kernels.dw_over_r(math.sqrt(r2), h, d) / (r2 + eps2)
-                        sl = slot(ci0, ci1, ci2, codes[j], gR, gn0, gn1, gn2, gp0, gp1, gp2, d)
-                        if sl == cur:
-                            acc += cl
-                        else:
-                            if cur >= 0:
-                                azv[i, cur] += acc
-                            cur = sl
-                            acc = cl
-                    continue
+                    continue  # evaluated from row j
                 dx0 = min_image(xi0 - x[j, 0], L0)
                 dx1 = min_image(xi1 - x[j, 1], L1)
                 dx2 = min_image(xi2 - x[j, 2], L2) if d == 3 else 0.0
@@ -350,13 +350,15 @@ def _assemble_impl(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, 
                         hcoef[pos] = c
                     if do_az:
                         sl = slot(ci0, ci1, ci2, codes[j], gR, gn0, gn1, gn2, gp0, gp1, gp2, d)
+                        cij = hcoef[pos]
+                        tt[j - tlo, nslot - 1 - sl] += cij  # row j's: the offset negated
                         if sl == cur:
-                            acc += hcoef[pos]
+                            acc += cij
                         else:
                             if cur >= 0:
                                 azv[i, cur] += acc
                             cur = sl
-                            acc = hcoef[pos]
+                            acc = cij
                     if write_idx:
                         hidx[pos] = j
                     pos += 1
@@ -372,12 +374,8 @@ def _assemble_impl(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, 
             bb[i, 2] += elim
             own[i, 0] = sum_w
             own[i, 1] = wall_rhs
-            if do_az:
-                if cur >= 0:
-                    azv[i, cur] += acc
-                na, bwi = compact_row(codes, grid, table, i, agg[i], azc, azv, d)
-                azn[i] = na
-                azbw[i] = bwi
+            if do_az and cur >= 0:
+                azv[i, cur] += acc
     for i in prange(nf):
         sum_f = 0.0
         div = 0.0
@@ -406,6 +404,14 @@ def _assemble_impl(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, 
             diag[i] = -diagL
             rhs[i] = -(div / dt_half) + wall_rhs - D * p_o - elim
         if do_az:
+            for ch in range(nchunk):
+                r = i - azt_lo[ch]
+                if 0 <= r < azt_off[ch + 1] - azt_off[ch]:
+                    for sl in range(nslot):
+                        azv[i, sl] += azt[azt_off[ch] + r, sl]
+            na, bwi = compact_row(codes, grid, table, i, agg[i], azc, azv, d)
+            azn[i] = na
+            azbw[i] = bwi
             azv[i, 0] += diag[i]
 
 
@@ -844,7 +850,10 @@ class PPE:
                              f"{deflation_cell!r}")
         self.deflation_fallbacks = 0
         self._azv = np.empty((0, 0))
-        self._az = _NO_AZ
+        self._azt = np.empty((0, 0))
+        self._az = _NO_AZ + (np.zeros((0, 1)), np.zeros(1, dtype=np.int64),
+                             np.zeros(2, dtype=np.int64))
+        self._top = np.zeros(0, dtype=np.int64)
         self.deflation_why = ""
         self.coarse = None
         # float32 storage of the off-diagonal coefficients is kept for the benchmark
@@ -894,8 +903,9 @@ class PPE:
             self._hptr = np.zeros(nf + 1, dtype=np.int64)
             self._ibase = np.zeros(nf, dtype=np.int64)
             self._bad = np.zeros(nf, dtype=np.bool_)
+            self._top = np.zeros(nf, dtype=np.int64)
         hptr, ibase = self._hptr, self._ibase
-        _UPPER(nnz, indptr, indices, nf, hptr, ibase, self._bad)
+        _UPPER(nnz, indptr, indices, nf, hptr, ibase, self._bad, self._top)
         nh = int(hptr[nf])
         own_idx = bool(self._bad.any())  # rows not partitioned: keep a column copy
         # the upper-triangle buffers are kept between steps (every entry is rewritten),
@@ -921,7 +931,7 @@ class PPE:
         self.flagged = np.zeros(nf, dtype=np.bool_)
         buf = np.empty((_chunks(nnz), nf, 3))
         own = np.empty((nf, 2))
-        az = self._coarse_buffers(x, nf, lengths)
+        az = self._coarse_buffers(x, nf, lengths, buf.shape[0])
         _ASSEMBLE(
             nnz // 2, x, vel, kind, nf, indptr, indices, lengths, self.h, self.V, self.rho,
             self.eps ** 2, self.kappa, MODES[self.mode], gw, fdef, self.p_o, dt_half,
@@ -1007,12 +1017,15 @@ class PPE:
         return self.preconditioner == "deflation" or (
             self.preconditioner == "auto" and self.use_deflation and not self.use_amg)
 
-    def _coarse_buffers(self, x, nf, lengths):
-        """(agg, codes, grid, table, azc, azv, azn, azbw) for the assembly: the
-        aggregates of this configuration and the A Z rows to fill when the solve will
+    def _coarse_buffers(self, x, nf, lengths, nchunk):
+        """(agg, codes, grid, table, azc, azv, azn, azbw, azt, azt_lo, azt_off) for the
+        assembly: the aggregates of this configuration, the A Z rows to fill and the
+        assembly's ``nchunk`` chunk buffers of them (each from its first row to the
+        largest neighbour of its rows, ``top`` of the upper scan) when the solve will
         deflate, else empty arrays (the assembly then skips A Z)."""
         if not (nf > 0 and self._deflates()):
-            return _NO_AZ
+            return _NO_AZ + (np.zeros((0, 1)), np.zeros(nchunk, dtype=np.int64),
+                             np.zeros(nchunk + 1, dtype=np.int64))
         agg, nc, codes, grid, table = aggregates(x, nf, lengths, self.deflation_cell * self.h,
                                                  reach(self.deflation_cell))
         cap = capacity(self.dim, self.deflation_cell)
@@ -1022,8 +1035,18 @@ class PPE:
             self._azv = np.empty((nf, cap))
             self._azn = np.empty(nf, dtype=np.int32)
             self._azbw = np.empty(nf, dtype=np.int64)
+        lo = np.arange(nchunk, dtype=np.int64) * nf // nchunk
+        off = np.zeros(nchunk + 1, dtype=np.int64)
+        for ch in range(nchunk):
+            end = (ch + 1) * nf // nchunk
+            off[ch + 1] = off[ch] + (int(self._top[lo[ch]:end].max()) + 1 - lo[ch]
+                                     if end > lo[ch] else 0)
+        if self._azt.shape[0] < off[-1] or self._azt.shape[1] != cap:
+            self._azt = None
+            self._azt = np.empty((int(off[-1] * 1.05) + 16, cap))
         self._nc = nc
-        return agg, codes, grid, table, self._azc, self._azv, self._azn, self._azbw
+        return (agg, codes, grid, table, self._azc, self._azv, self._azn, self._azbw,
+                self._azt[:off[-1]], lo, off)
 
     def _solve_deflated(self, b, x):
         """Deflated Jacobi-PCG (:mod:`isph.deflation`); Jacobi-PCG from the same start
@@ -1032,7 +1055,7 @@ class PPE:
         ``deflation_why``; the iterations add up)."""
         nf = self.nf
         nnz = 2 * int(self.hptr[nf])
-        agg, _, _, _, azc, azv, azn, azbw = self._az
+        agg, _, _, _, azc, azv, azn, azbw = self._az[:8]
         if azc.shape[0] != nf:
             raise RuntimeError("PPE: deflated solve without its assembly (call assemble first)")
         cs = CoarseSpace(agg, self._nc, azc, azv, azn, int(azbw.max()) if nf else 0)

@@ -35,6 +35,16 @@ def _ball(dim, R, dx, hr, **kw):
     return _assembled(x, box, dx, hr, jitter=0.1, **kw)
 
 
+def _shuffled_ball(dim, R, dx, hr):
+    """A ball whose rows are in random order: the assembly's chunk buffers of A Z then
+    span nearly all rows (with the Morton order of a run they span a few chunks)."""
+    x = centred_lattice(R, dx, dim)
+    x = x[(x ** 2).sum(1) < R * R]
+    x = x[np.random.default_rng(1).permutation(len(x))]
+    box = Box([-2 * R] * dim, [2 * R] * dim, [False] * dim, dim)
+    return _assembled(x, box, dx, hr, jitter=0.1)
+
+
 def _slab(width, dx, hr):
     """A liquid slab periodic in x (width ``width``), free surfaces at y = ±0.5."""
     nx, ny = int(round(width / dx)), int(round(1.0 / dx))
@@ -46,7 +56,7 @@ def _slab(width, dx, hr):
 
 
 def _az_dense(ppe):
-    agg, _, _, _, azc, azv, azn, _ = ppe._az
+    agg, _, _, _, azc, azv, azn, _ = ppe._az[:8]
     out = np.zeros((ppe.nf, ppe._nc))
     for i in range(ppe.nf):
         for s in range(azn[i]):
@@ -58,6 +68,7 @@ CASES = {
     "disc 2D": lambda: _ball(2, 1.0, 0.05, 3.0),
     "ball 3D": lambda: _ball(3, 1.0, 0.125, 2.0),
     "heuristic 2D": lambda: _ball(2, 1.0, 0.05, 3.0, mode="heuristic"),
+    "ball 3D, rows shuffled": lambda: _shuffled_ball(3, 1.0, 0.125, 2.0),
     "periodic slab, 5 cells a period": lambda: _slab(1.6, 0.05, 3.0),
     "periodic slab, 2 cells a period": lambda: _slab(0.7, 0.05, 3.0),
 }
@@ -75,6 +86,11 @@ def test_assembly_fills_a_times_z(case):
     ref = (A @ Z).toarray()
     assert ppe._nc > 1
     assert np.abs(AZ - ref).max() < 1e-12 * np.abs(ref).max()
+    lo, off = ppe._az[9:]
+    if ppe.dim == 3:  # several chunks: rows j get their pairs j < i from other chunks' buffers
+        assert len(lo) > 1
+        if "shuffled" in case:  # the first chunk's buffer then spans nearly every row
+            assert off[1] - off[0] > 0.9 * ppe.nf
     if ppe.mode == "heuristic":
         assert ppe.flagged.any()
 
