@@ -71,43 +71,47 @@ from .neighbors import min_image
 CHUNKS = 4  # accumulation buffers for problems big enough to run in parallel
 DEFICIT_FILL = (0.85, 0.95)  # kernel fill over which the deficit's weight rises 0 → 1
 
-# fdlibm's __kernel_sin / __kernel_cos minimax coefficients (|x| ≤ π/4, error < 2^-58)
-_S1, _S2, _S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04
-_S4, _S5, _S6 = 2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10
-_C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05
-_C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
+# cos ψ = Σ_n _CN z^n, sin ψ = ψ Σ_n _SN z^n (z = ψ²), Taylor to ψ^14 / ψ^15: for |ψ| ≤
+# 3π/16 the first term left out is < 1.1e-17 / 3.5e-19
+_C0, _C1, _C2, _C3, _C4, _C5, _C6, _C7 = ((-1.0) ** n / math.factorial(2 * n) for n in range(8))
+_S0, _S1, _S2, _S3, _S4, _S5, _S6, _S7 = ((-1.0) ** n / math.factorial(2 * n + 1)
+                                          for n in range(8))
+# cos and sin of 3π/4 · (k + ½)/2 at the centres of the quarters k = 0..3 of [0, 2)
+(_K0C, _K0S), (_K1C, _K1S), (_K2C, _K2S), (_K3C, _K3S) = (
+    (math.cos(0.375 * math.pi * (k + 0.5)), math.sin(0.375 * math.pi * (k + 0.5)))
+    for k in range(4))
 
 
-@njit
-def cos_half_pi(u):
-    """cos(π u / 2) for 0 ≤ u < 4, to a few ulp (|error| < 7e-16, measured).
+@njit(inline="always")
+def cos_three_quarter_pi(q):
+    """cos(3π q / 4) for 0 ≤ q < 2 (the cosine force, Eq. 11, at q = r/h), to a few ulp
+    (|error| < 1e-15, tests/test_speed_kernels.py), without a branch.
 
-    u = k + f with k = round(u), |f| ≤ ½; with x = π f / 2 (|x| ≤ π/4) the value is
-    ±cos x or ±sin x by the quadrant k (fdlibm's kernel polynomials).  ``math.cos``
-    costs 70–90 ns per call here and dominated the non-pressure pass; this ~15 ns."""
-    k = math.floor(u + 0.5)
-    x = (u - k) * (0.5 * math.pi)
-    z = x * x
-    ik = int(k)
-    if ik & 1:
-        v = x + z * x * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))))
-    else:
-        r = z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))
-        hz = 0.5 * z
-        w = 1.0 - hz
-        v = w + (((1.0 - w) - hz) + r)
-    if ((ik + 1) >> 1) & 1:
-        v = -v
-    return v
+    q = (k + ½)/2 + τ, k = ⌊2q⌋ ∈ 0..3, |τ| ≤ ¼; with ψ = 3π τ/4 (|ψ| ≤ 3π/16) the value
+    is cos θ_k cos ψ − sin θ_k sin ψ, θ_k = 3π (k + ½)/8 picked by selects and cos ψ,
+    sin ψ Taylor polynomials in Estrin's form (short dependency chains).  Without
+    branches the compiler vectorises a loop over the pairs of a row (the staged pair loop
+    of :func:`_nonpressure_impl`): ``math.cos`` cost 70–90 ns a call, a quadrant
+    reduction with branches (until session 28) 10 ns, this 3–4 ns in such a loop."""
+    kf = math.floor(q * 2.0)
+    psi = (q - 0.5 * kf - 0.25) * (0.75 * math.pi)
+    z = psi * psi
+    z2 = z * z
+    z4 = z2 * z2
+    cp = (_C0 + _C1 * z) + z2 * (_C2 + _C3 * z) + z4 * ((_C4 + _C5 * z) + z2 * (_C6 + _C7 * z))
+    sp = psi * ((_S0 + _S1 * z) + z2 * (_S2 + _S3 * z)
+                + z4 * ((_S4 + _S5 * z) + z2 * (_S6 + _S7 * z)))
+    ck = _K0C if kf < 0.5 else (_K1C if kf < 1.5 else (_K2C if kf < 2.5 else _K3C))
+    sk = _K0S if kf < 0.5 else (_K1S if kf < 1.5 else (_K2S if kf < 2.5 else _K3S))
+    return ck * cp - sk * sp
 
 
-@njit
+@njit(inline="always")
 def pair_force_fast(r, h, s):
     """:func:`isph.capillary.pair_force` (F = s cos(3π r / 4h) for r < 2h, else 0) with
-    :func:`cos_half_pi`; equal to it to round-off (tests/test_speed_kernels.py)."""
-    if r >= Q_CUTOFF * h:
-        return 0.0
-    return s * cos_half_pi(1.5 * (r / h))
+    :func:`cos_three_quarter_pi`; equal to it to round-off (tests/test_speed_kernels.py)."""
+    q = r / h
+    return 0.0 if q >= Q_CUTOFF else s * cos_three_quarter_pi(q)  # (NaN stays NaN)
 
 
 def _chunks(nnz):
@@ -197,11 +201,26 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
     want_fill = (want_def or want_out) and ksum_full > 0.0
     want_sym = want_m or want_fill  # buf columns 3..8: M (00 01 02 11 12 22), 9: Σ W
     sdef = s_ls - s_ll
+    mx = 0  # the longest fluid row: the size of each chunk's pair buffers
+    for i in range(nf):
+        mx = max(mx, indptr[i + 1] - indptr[i])
     for c in prange(nchunk):
         b = buf[c]
         for i in range(n):
             for a in range(width):
                 b[i, a] = 0.0
+        # a row's pairs j ≥ i: gathered (stage 1), their functions of r in loops of one
+        # output each, which the compiler vectorises (stage 2), then summed (stage 3)
+        pj = np.empty(mx, dtype=np.int64)
+        p0 = np.empty(mx)
+        p1 = np.empty(mx)
+        p2 = np.empty(mx)
+        pr2 = np.empty(mx)
+        pr = np.empty(mx)
+        pfr = np.empty(mx)
+        pvis = np.empty(mx)
+        pcos = np.empty(mx)
+        pw = np.empty(mx if want_fill else 0)
         for i in range(c * nf // nchunk, (c + 1) * nf // nchunk):
             xi0 = x[i, 0]
             xi1 = x[i, 1]
@@ -231,30 +250,46 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
             sf0 = 0.0  # the continuum (cell-point) wall force on i (wall_smooth)
             sf1 = 0.0
             sf2 = 0.0
+            npair = 0
             for k in range(indptr[i], indptr[i + 1]):
                 j = indices[k]
                 if j < i:
                     continue  # evaluated from row j
-                kj = kind[j]
                 dx0 = min_image(xi0 - x[j, 0], L0)
                 dx1 = min_image(xi1 - x[j, 1], L1)
                 dx2 = min_image(xi2 - x[j, 2], L2) if d == 3 else 0.0
-                r2 = dx0 * dx0 + dx1 * dx1 + dx2 * dx2
-                r = math.sqrt(r2)
-                fr = kernels.dw_over_r(r, h, d)
-                visc = cv * r2 * fr / (r2 + eps2)
+                pj[npair] = j
+                p0[npair] = dx0
+                p1[npair] = dx1
+                p2[npair] = dx2
+                pr2[npair] = dx0 * dx0 + dx1 * dx1 + dx2 * dx2
+                npair += 1
+            for q in range(npair):
+                pr[q] = math.sqrt(pr2[q])
+            for q in range(npair):
+                pfr[q] = kernels.dw_over_r(pr[q], h, d)
+            for q in range(npair):
+                pvis[q] = cv * pr2[q] * pfr[q] / (pr2[q] + eps2)
+            for q in range(npair):  # F(r) / (m r) at unit strength
+                pcos[q] = pair_force_fast(pr[q], h, 1.0) / (m * pr[q]) if pr[q] > 0.0 else 0.0
+            if want_fill:
+                for q in range(npair):
+                    pw[q] = kernels.w(pr[q], h, d)
+            for q in range(npair):
+                j = pj[q]
+                kj = kind[j]
+                dx0 = p0[q]
+                dx1 = p1[q]
+                dx2 = p2[q]
+                fr = pfr[q]
+                visc = pvis[q]
                 if kj == WALL:
                     visc *= wall_visc
                 s = s_ll if kj == FLUID else s_ls
-                pf = 0.0
-                f0 = 0.0
-                f1 = 0.0
-                f2 = 0.0
-                if s != 0.0 and r > 0.0:
-                    pf = pair_force_fast(r, h, s) / (m * r)
-                    f0 = pf * dx0
-                    f1 = pf * dx1
-                    f2 = pf * dx2
+                pf = s * pcos[q]
+                f0 = pf * dx0
+                f1 = pf * dx1
+                f2 = pf * dx2
                 t0 = visc * (vi0 - vel[j, 0]) + f0
                 t1 = visc * (vi1 - vel[j, 1]) + f1
                 t2 = visc * (vi2 - vel[j, 2]) + f2 if d == 3 else 0.0
@@ -271,8 +306,8 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
                         sf0 += c0
                         sf1 += c1
                         sf2 += c2
-                if want_def and kj != FLUID and r > 0.0:
-                    fd = pair_force_fast(r, h, sdef) / (m * r)
+                if want_def and kj != FLUID:
+                    fd = sdef * pcos[q]
                     def0 += fd * dx0
                     def1 += fd * dx1
                     def2 += fd * dx2
@@ -291,7 +326,7 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
                     e02 = cm * dx0 * dx2
                     e12 = cm * dx1 * dx2
                     e22 = cm * dx2 * dx2
-                    wk = kernels.w(r, h, d) if want_fill else 0.0
+                    wk = pw[q] if want_fill else 0.0
                     m00 += e00
                     m01 += e01
                     m02 += e02

@@ -67,10 +67,18 @@ def test_neighbour_list_is_symmetric_and_buffers_are_reused():
 
 
 # ----------------------------------------------------------------------- pair force
-def test_cos_half_pi_and_pair_force_fast():
-    u = np.concatenate([np.linspace(0, 3.999, 40001), [0.5, 1.5, 2.5, 1 / 3, 2 / 3]])
-    got = np.array([forces.cos_half_pi(a) for a in u])
-    assert np.abs(got - np.cos(0.5 * np.pi * u)).max() < 1e-15
+def test_cos_three_quarter_pi_and_pair_force_fast():
+    """Against cos in extended precision (x87 long double: ~1e-19), so that the bound is
+    the function's own error: < 1e-15 (4.5 ulp of 1), over [0, 2) and at the quarters'
+    edges and the zero crossing q = 2/3."""
+    q = np.concatenate([np.linspace(0, 2, 40001)[:-1], [0.5, 1.0, 1.5, 2 / 3, 4 / 3,
+                                                        np.nextafter(2.0, 0.0)]])
+    got = np.array([forces.cos_three_quarter_pi(a) for a in q])
+    ref = np.cos(np.longdouble(0.75) * np.pi * q.astype(np.longdouble))
+    if np.finfo(np.longdouble).eps < 1e-18:  # long double wider than double here
+        assert float(np.abs(got - ref).max()) < 1e-15
+    else:  # double cos: its argument 3πq/4 itself is rounded, by up to ½ ulp(3π/2) = 4.4e-16
+        assert np.abs(got - np.cos(0.75 * np.pi * q)).max() < 1e-15 + 4.5e-16
     h, s = 0.013, 2.7
     r = np.linspace(0, 2.2 * h, 5001)
     fast = np.array([forces.pair_force_fast(a, h, s) for a in r])
@@ -505,7 +513,7 @@ def test_every_compiled_variant_uses_the_project_flags():
         assert (type(disp._cache).__name__ != "NullCache") == FLAGS["cache"], k
     assert forces._NONPRESSURE[1].targetoptions.get("parallel") is True
     assert forces._NONPRESSURE[0].targetoptions.get("parallel") in (None, False)
-    assert math.isfinite(forces.cos_half_pi(3.99))
+    assert math.isfinite(forces.cos_three_quarter_pi(1.99))
 
 
 @pytest.mark.parametrize("pg", ["symmetric", "renormalised"])
