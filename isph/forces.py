@@ -46,6 +46,15 @@ of chunks (by problem size, never by thread count, so results do not depend on t
 number of threads); each chunk accumulates into its own buffer, summed afterwards in
 chunk order: no races, deterministic.
 
+The non-pressure pass is staged per row (session 28): the row's pairs j > i are
+gathered (positions, r²), their functions of r — √, ∇W/r, the viscous factor, the
+cosine force at unit strength (:func:`cos_three_quarter_pi`, branch-free), W — are
+evaluated in loops of one output each, which the compiler vectorises (AVX2/AVX-512),
+and then summed and scattered.  On the 3D drop (N 5·10⁴, 1 thread) that halved the pass
+(0.50 → 0.26 s, 2.3 → 1.2 bare pair loops) and made the surface tension free beside the
+viscous term; the same staging of the PPE assembly gained nothing (its one function of
+r, ∇W/r, is cheap beside its scatters) and was not kept (results/bench/README.md).
+
 Wall adhesion (``wall.adhesion``).  ``lattice`` (the paper): F_ls summed over the wall
 particles.  Its tangential part along a flat wall is the lattice's corrugation, which
 holds a liquid film at rest below a yield stress (benchmarks/film_flow.py).  ``normal``:
