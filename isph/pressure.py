@@ -156,13 +156,14 @@ from . import kernels
 from ._numba import dual, njit, prange
 from .amg import VCycle
 from .deflation import (CODE_BITS, CODE_MASK, DEFLATION_CELL, CoarseSpace, aggregates, capacity,
-                        compact_row, reach, slot)
+                        compact_row, reach, slot, slot_table)
 from .deflation import band_solve as _band_solve
 from .config import have_pyamg, ppe_option_error
 from .forces import _NO_DEFICIT, kernel_fill
 from .neighbors import min_image
 
 MODES = {"nair_tomar": 0, "none": 1, "heuristic": 2}
+_NO_LUT = (np.zeros(0, dtype=np.int32), np.zeros((1, 1), dtype=np.int32))  # slot() instead
 # no A Z rows to fill (solves other than the deflated one)
 _NO_AZ = (np.zeros(0, dtype=np.int32), np.zeros(0, dtype=np.int64),
           np.zeros(10, dtype=np.int64), np.zeros(1, dtype=np.int32),
@@ -247,7 +248,7 @@ _UPPER = dual(_upper_scan)
 def _assemble_impl(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, kap, mode,
                    gw, fdef, p_o, dt_half, ksum_full, threshold, clip, hptr, hidx, hcoef, diag,
                    rhs, deficiency, flagged, buf, own, write_idx, agg, codes, grid, table, azc,
-                   azv, azn, azbw, azt, azt_lo, azt_off):
+                   azv, azn, azbw, azt, azt_lo, azt_off, res, lut):
     """Each pair once, from the row of its lower index (a fluid–wall pair from the fluid
     row); the symmetric sums (Σc over fluid neighbours, the divergence, the heuristic
     elimination) go to both rows through the chunk buffers buf (chunks, nf, 3); the wall
@@ -259,13 +260,16 @@ def _assemble_impl(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, 
     chunk buffers that hold it, in chunk order, and is compacted.  The buffers are the
     rows of azt (rows, slots): chunk ch's covers rows azt_lo[ch] ≤ j < azt_lo[ch] +
     azt_off[ch + 1] − azt_off[ch] (its first row to the largest neighbour of its rows) at
-    azt_off[ch] + j − azt_lo[ch].  azbw[i] = the row's largest |agg(j) − agg(i)|."""
+    azt_off[ch] + j − azt_lo[ch].  A pair's slot is lut[res[i], res[j]] where res has
+    nf rows (:func:`isph.deflation.slot_table`), else :func:`isph.deflation.slot`.
+    azbw[i] = the row's largest |agg(j) − agg(i)|."""
     d = x.shape[1]
     nchunk = buf.shape[0]
     L0, L1, L2 = lengths[0], lengths[1], lengths[2]
     cc = V * (2.0 / rho)
     use_def = fdef.shape[0] == nf and nf > 0
     do_az = azc.shape[0] == nf and nf > 0
+    use_lut = res.shape[0] == nf
     gR, gn0, gn1, gn2 = grid[0], grid[1], grid[2], grid[3]
     gp0, gp1, gp2 = grid[4] != 0, grid[5] != 0, grid[6] != 0
     # heuristic flags first (kernel sum), so rows can eliminate flagged neighbours
@@ -313,6 +317,7 @@ def _assemble_impl(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, 
             cur = -1  # A Z: the slot being summed into acc (neighbours come cell by cell)
             acc = 0.0
             ci0 = ci1 = ci2 = 0
+            ri = res[i] if use_lut else 0
             if do_az:
                 ci0 = codes[i] & CODE_MASK
                 ci1 = (codes[i] >> CODE_BITS) & CODE_MASK
@@ -349,7 +354,11 @@ def _assemble_impl(x, vel, kind, nf, indptr, indices, lengths, h, V, rho, eps2, 
                     else:
                         hcoef[pos] = c
                     if do_az:
-                        sl = slot(ci0, ci1, ci2, codes[j], gR, gn0, gn1, gn2, gp0, gp1, gp2, d)
+                        if use_lut:
+                            sl = lut[ri, res[j]]
+                        else:
+                            sl = slot(ci0, ci1, ci2, codes[j], gR, gn0, gn1, gn2, gp0, gp1,
+                                      gp2, d)
                         cij = hcoef[pos]
                         tt[j - tlo, nslot - 1 - sl] += cij  # row j's: the offset negated
                         if sl == cur:
@@ -852,7 +861,7 @@ class PPE:
         self._azv = np.empty((0, 0))
         self._azt = np.empty((0, 0))
         self._az = _NO_AZ + (np.zeros((0, 1)), np.zeros(1, dtype=np.int64),
-                             np.zeros(2, dtype=np.int64))
+                             np.zeros(2, dtype=np.int64)) + _NO_LUT
         self._top = np.zeros(0, dtype=np.int64)
         self.deflation_why = ""
         self.coarse = None
@@ -1018,14 +1027,16 @@ class PPE:
             self.preconditioner == "auto" and self.use_deflation and not self.use_amg)
 
     def _coarse_buffers(self, x, nf, lengths, nchunk):
-        """(agg, codes, grid, table, azc, azv, azn, azbw, azt, azt_lo, azt_off) for the
+        """(agg, codes, grid, table, azc, azv, azn, azbw, azt, azt_lo, azt_off, res, lut)
+        for the
         assembly: the aggregates of this configuration, the A Z rows to fill and the
         assembly's ``nchunk`` chunk buffers of them (each from its first row to the
-        largest neighbour of its rows, ``top`` of the upper scan) when the solve will
-        deflate, else empty arrays (the assembly then skips A Z)."""
+        largest neighbour of its rows, ``top`` of the upper scan) and the slot table
+        (:func:`isph.deflation.slot_table`) when the solve will deflate, else empty
+        arrays (the assembly then skips A Z)."""
         if not (nf > 0 and self._deflates()):
             return _NO_AZ + (np.zeros((0, 1)), np.zeros(nchunk, dtype=np.int64),
-                             np.zeros(nchunk + 1, dtype=np.int64))
+                             np.zeros(nchunk + 1, dtype=np.int64)) + _NO_LUT
         agg, nc, codes, grid, table = aggregates(x, nf, lengths, self.deflation_cell * self.h,
                                                  reach(self.deflation_cell))
         cap = capacity(self.dim, self.deflation_cell)
@@ -1046,7 +1057,7 @@ class PPE:
             self._azt = np.empty((int(off[-1] * 1.05) + 16, cap))
         self._nc = nc
         return (agg, codes, grid, table, self._azc, self._azv, self._azn, self._azbw,
-                self._azt[:off[-1]], lo, off)
+                self._azt[:off[-1]], lo, off) + slot_table(codes, grid, self.dim)
 
     def _solve_deflated(self, b, x):
         """Deflated Jacobi-PCG (:mod:`isph.deflation`); Jacobi-PCG from the same start

@@ -5,7 +5,8 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from isph import _numba, config
-from isph.deflation import CoarseSpace, aggregates, band_cholesky, band_solve
+from isph.deflation import (CoarseSpace, aggregates, band_cholesky, band_solve, slot,
+                             slot_table)
 from isph.neighbors import Box, build_neighbors
 from isph.pressure import PPE
 from isph.scenes.base import centred_lattice
@@ -71,6 +72,7 @@ CASES = {
     "ball 3D, rows shuffled": lambda: _shuffled_ball(3, 1.0, 0.125, 2.0),
     "periodic slab, 5 cells a period": lambda: _slab(1.6, 0.05, 3.0),
     "periodic slab, 2 cells a period": lambda: _slab(0.7, 0.05, 3.0),
+    "periodic slab, 6 cells a period (slot table)": lambda: _slab(1.85, 0.05, 3.0),
 }
 
 
@@ -86,7 +88,9 @@ def test_assembly_fills_a_times_z(case):
     ref = (A @ Z).toarray()
     assert ppe._nc > 1
     assert np.abs(AZ - ref).max() < 1e-12 * np.abs(ref).max()
-    lo, off = ppe._az[9:]
+    lo, off = ppe._az[9:11]
+    res = ppe._az[11]  # the slot table serves every case but a period of 5 or 2 cells
+    assert (res.shape[0] == ppe.nf) == ("5 cells" not in case and "2 cells" not in case)
     if ppe.dim == 3:  # several chunks: rows j get their pairs j < i from other chunks' buffers
         assert len(lo) > 1
         if "shuffled" in case:  # the first chunk's buffer then spans nearly every row
@@ -242,3 +246,30 @@ def test_a_wrong_a_z_falls_back_instead_of_passing_a_wrong_answer():
     assert "did not converge" in ppe.deflation_why
     assert ppe.last_iterations < 500
     assert np.linalg.norm(ppe.rhs - A @ p) < 1e-10 * np.linalg.norm(ppe.rhs)
+
+
+@pytest.mark.parametrize("periodic", [(False, False, False), (True, False, False),
+                                      (True, True, True)])
+def test_slot_table_gives_the_slots_of_slot(periodic):
+    """lut[res[i], res[j]] = slot(i, j) for every pair of cells at most R = 1 apart along
+    each axis (through a periodic boundary too, with a multiple of 3 cells a period)."""
+    rng = np.random.default_rng(3)
+    n = np.array([6, 9, 12])  # multiples of 3: the table applies on periodic axes
+    cells = np.stack([rng.integers(0, n[a], 400) for a in range(3)], 1)
+    codes = cells[:, 0] | (cells[:, 1] << 21) | (cells[:, 2] << 42)
+    grid = np.array([1, *n, *periodic, 1, 6, 54], dtype=np.int64)
+    res, lut = slot_table(codes, grid, 3)
+    assert res.shape == (400,) and lut.shape == (27, 27)
+    checked = 0
+    for i in range(400):
+        for j in range(400):
+            o = cells[j] - cells[i]
+            o = np.where(periodic, (o + 1) % n - 1, o)
+            if np.all(np.abs(o) <= 1):
+                c = cells[i]
+                assert lut[res[i], res[j]] == slot(c[0], c[1], c[2], codes[j], 1, *n,
+                                                   *periodic, 3)
+                checked += 1
+    assert checked > 400
+    grid[1 + 0], grid[4] = 7, True  # a periodic axis of 7 cells: no table
+    assert slot_table(codes, grid, 3)[0].shape == (0,)
