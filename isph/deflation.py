@@ -34,9 +34,10 @@ pairs j < i a second time in row i instead; the buffers made the A Z part of the
 assembly 1.6× cheaper, results/bench/README.md).  A pair's slot comes from a table of
 the cells' residues mod 2R + 1 (:func:`slot_table`; 0.45 → 0.39 s of the 3D drop's
 deflated assembly at N 5·10⁴ on one thread) where every periodic axis has a multiple of
-2R + 1 cells, else from unpacking the cell codes (:func:`slot`).  Deflation needs A Z consistent with A:
-off by 1e-6 relative, the deflated CG diverges (the solve then falls back to
-Jacobi-PCG, :mod:`isph.pressure`).
+2R + 1 cells, else from unpacking the cell codes (:func:`slot`); both together took A Z's
+share of the assembly from 1.45 to 0.57 bare pair loops (3D drop, N 5·10⁴–10⁵, one
+thread).  Deflation needs A Z consistent with A: off by 1e-6 relative, the deflated CG
+diverges (the solve then falls back to Jacobi-PCG, :mod:`isph.pressure`).
 
 Measured on one assembled PPE (session 27, a scratch prototype; tol 1e-8, warm start
 as in a run): 2D drop A/Δx 80 38 → 15 iterations, 2D N 10⁵ 179 → 15, 3D drop N 5·10⁴
