@@ -265,10 +265,11 @@ def test_dry_run_of_bench_all_plans_every_benchmark(workdir):
     installs PySPH outside the repository where bench.pysph_python is not given."""
     rc, out = smk(["bench_all", "-n", "-p"], workdir, timeout=180)
     assert rc == 0, out[-3000:]
-    for rule in ("bench_core", "bench_script", "bench_pysph", "bench_ppe_tol"):
+    for rule in ("bench_core", "bench_core_t1", "bench_script", "bench_pysph", "bench_ppe_tol"):
         assert f"\n{rule}" in out, f"rule {rule} not planned:\n{out[-3000:]}"
     for name in ("fused_pass", "ppe_float32", "ppe_warm_start", "ppe_preconditioners",
                  "ppe_deflation"):
         assert f"results/bench/{name}.csv" in out, name
         assert f"benchmarks/{name}.py" in out, name
     assert "--pysph-venv '~/.cache/isph/pysph-1.0b2'" in out, out[-3000:]
+    assert "--parts core --out-dir results/bench/t1 --threads 1" in out, out[-3000:]

@@ -56,6 +56,7 @@ BENCH_FILES = ["core.csv", "scaling.csv", "scaling_fit.csv", "threads.csv", "ben
 rule bench:
     input:
         expand("results/bench/{f}", f=BENCH_FILES),
+        "results/bench/t1/core.csv",
         "results/bench/baseline.csv",
         "results/bench/amg_vcycle.csv",
         "results/bench/reorder.csv",
@@ -132,6 +133,28 @@ rule bench_core:
     shell:
         "{params.py} -m isph.bench --out-dir results/bench --threads {threads} "
         "--steps {params.steps} {params.max_n} > {log} 2>&1"
+
+
+rule bench_core_t1:
+    """The issue's two cases on one thread: the step in bare pair loops (issue 7's
+    "≤ 4 ceilings" is a one-thread figure)."""
+    output:
+        "results/bench/t1/core.csv",
+        "results/bench/t1/bench.png",
+    log:
+        "results/logs/bench/core_t1.log",
+    params:
+        py=BENCH_PY,
+        steps=BENCH["steps"],
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=30,
+    conda:
+        "../envs/isph.yaml"
+    shell:
+        "{params.py} -m isph.bench --parts core --out-dir results/bench/t1 --threads 1 "
+        "--steps {params.steps} > {log} 2>&1"
 
 
 rule bench_core_quick:
