@@ -144,6 +144,9 @@ def slot(ci0, ci1, ci2, cj, R, n0, n1, n2, p0, p1, p2, dim):
     return s
 
 
+NO_SLOT_TABLE = (np.zeros(0, dtype=np.int32), np.zeros((1, 1), dtype=np.int32))  # use slot()
+
+
 def slot_table(codes, grid, dim):
     """A cheaper :func:`slot` where it gives the same slots: with w = 2R + 1, a cell
     offset o ∈ [−R, R] along an axis is fixed by the cells' residues mod w, so slot =
@@ -157,7 +160,7 @@ def slot_table(codes, grid, dim):
     w = 2 * R + 1
     for a in range(dim):
         if grid[4 + a] and int(grid[1 + a]) % w != 0:
-            return np.zeros(0, dtype=np.int32), np.zeros((1, 1), dtype=np.int32)
+            return NO_SLOT_TABLE
     codes = np.asarray(codes, dtype=np.int64)
     res = np.zeros(codes.shape[0], dtype=np.int64)
     m = 1

@@ -218,7 +218,7 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
         for i in range(n):
             for a in range(width):
                 b[i, a] = 0.0
-        # a row's pairs j ≥ i: gathered (stage 1), their functions of r in loops of one
+        # a row's pairs j > i: gathered (stage 1), their functions of r in loops of one
         # output each, which the compiler vectorises (stage 2), then summed (stage 3)
         pj = np.empty(mx, dtype=np.int64)
         p0 = np.empty(mx)
@@ -228,7 +228,7 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
         pr = np.empty(mx)
         pfr = np.empty(mx)
         pvis = np.empty(mx)
-        pcos = np.empty(mx)
+        pforce = np.empty(mx)
         pw = np.empty(mx if want_fill else 0)
         for i in range(c * nf // nchunk, (c + 1) * nf // nchunk):
             xi0 = x[i, 0]
@@ -280,7 +280,7 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
             for q in range(npair):
                 pvis[q] = cv * pr2[q] * pfr[q] / (pr2[q] + eps2)
             for q in range(npair):  # F(r) / (m r) at unit strength
-                pcos[q] = pair_force_fast(pr[q], h, 1.0) / (m * pr[q]) if pr[q] > 0.0 else 0.0
+                pforce[q] = pair_force_fast(pr[q], h, 1.0) / (m * pr[q]) if pr[q] > 0.0 else 0.0
             if want_fill:
                 for q in range(npair):
                     pw[q] = kernels.w(pr[q], h, d)
@@ -295,7 +295,7 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
                 if kj == WALL:
                     visc *= wall_visc
                 s = s_ll if kj == FLUID else s_ls
-                pf = s * pcos[q]
+                pf = s * pforce[q]
                 f0 = pf * dx0
                 f1 = pf * dx1
                 f2 = pf * dx2
@@ -316,7 +316,7 @@ def _nonpressure_impl(x, vel, kind, nf, indptr, indices, lengths, h, m, V, rho, 
                         sf1 += c1
                         sf2 += c2
                 if want_def and kj != FLUID:
-                    fd = sdef * pcos[q]
+                    fd = sdef * pforce[q]
                     def0 += fd * dx0
                     def1 += fd * dx1
                     def2 += fd * dx2

@@ -156,14 +156,13 @@ from . import kernels
 from ._numba import dual, njit, prange
 from .amg import VCycle
 from .deflation import (CODE_BITS, CODE_MASK, DEFLATION_CELL, CoarseSpace, aggregates, capacity,
-                        compact_row, reach, slot, slot_table)
+                        NO_SLOT_TABLE, compact_row, reach, slot, slot_table)
 from .deflation import band_solve as _band_solve
 from .config import have_pyamg, ppe_option_error
 from .forces import _NO_DEFICIT, kernel_fill
 from .neighbors import min_image
 
 MODES = {"nair_tomar": 0, "none": 1, "heuristic": 2}
-_NO_LUT = (np.zeros(0, dtype=np.int32), np.zeros((1, 1), dtype=np.int32))  # slot() instead
 # no A Z rows to fill (solves other than the deflated one)
 _NO_AZ = (np.zeros(0, dtype=np.int32), np.zeros(0, dtype=np.int64),
           np.zeros(10, dtype=np.int64), np.zeros(1, dtype=np.int32),
@@ -704,6 +703,13 @@ _DPCG = dual(_dpcg_impl)
 # an A Z off A·Z by 1e-6 relative (tests/test_deflation.py) makes it diverge to 1e13
 DPCG_DIVERGED = 1e4
 
+def _no_az(nchunk):
+    """The assembly's A Z arguments when it fills no A Z (solves other than the deflated
+    one): empty rows, ``nchunk`` empty chunk buffers, no slot table."""
+    return _NO_AZ + (np.zeros((0, 1)), np.zeros(nchunk, dtype=np.int64),
+                     np.zeros(nchunk + 1, dtype=np.int64)) + NO_SLOT_TABLE
+
+
 AUX_RADIUS = 1.5  # pairs kept in the auxiliary AMG matrix: r < AUX_RADIUS Δx
 
 
@@ -860,8 +866,7 @@ class PPE:
         self.deflation_fallbacks = 0
         self._azv = np.empty((0, 0))
         self._azt = np.empty((0, 0))
-        self._az = _NO_AZ + (np.zeros((0, 1)), np.zeros(1, dtype=np.int64),
-                             np.zeros(2, dtype=np.int64)) + _NO_LUT
+        self._az = _no_az(1)
         self._top = np.zeros(0, dtype=np.int64)
         self.deflation_why = ""
         self.coarse = None
@@ -1028,15 +1033,13 @@ class PPE:
 
     def _coarse_buffers(self, x, nf, lengths, nchunk):
         """(agg, codes, grid, table, azc, azv, azn, azbw, azt, azt_lo, azt_off, res, lut)
-        for the
-        assembly: the aggregates of this configuration, the A Z rows to fill and the
+        for the assembly: the aggregates of this configuration, the A Z rows to fill and the
         assembly's ``nchunk`` chunk buffers of them (each from its first row to the
         largest neighbour of its rows, ``top`` of the upper scan) and the slot table
         (:func:`isph.deflation.slot_table`) when the solve will deflate, else empty
         arrays (the assembly then skips A Z)."""
         if not (nf > 0 and self._deflates()):
-            return _NO_AZ + (np.zeros((0, 1)), np.zeros(nchunk, dtype=np.int64),
-                             np.zeros(nchunk + 1, dtype=np.int64)) + _NO_LUT
+            return _no_az(nchunk)
         agg, nc, codes, grid, table = aggregates(x, nf, lengths, self.deflation_cell * self.h,
                                                  reach(self.deflation_cell))
         cap = capacity(self.dim, self.deflation_cell)
